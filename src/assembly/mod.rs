@@ -72,63 +72,29 @@ struct ElementMatrices {
 pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Error> {
     let n = mesh.node_count() * DOFS_PER_NODE;
 
-    let beam_mats: Vec<Result<ElementMatrices, Error>> = mesh
-        .beams
-        .par_iter()
-        .map(|b| {
-            let line = &design.beams[b.line];
-            let path = format!("beams[{}]", b.line);
-            let material = &design.materials[&line.material];
-            let section = design.sections[&line.section]
-                .properties(material.poisson_ratio)
-                .map_err(|source| Error::Element {
-                    file: file.to_string(),
-                    path: format!("sections.{}", line.section),
-                    source,
-                })?;
-            let el = BeamElement {
-                x1: mesh.nodes[b.nodes[0]],
-                x2: mesh.nodes[b.nodes[1]],
-                orientation: b.orientation,
-                section: &section,
-                material,
-            };
-            let wrap = |source| Error::Element {
-                file: file.to_string(),
-                path: path.clone(),
-                source,
-            };
-            let k = el.stiffness().map_err(wrap)?;
-            let m = el.consistent_mass().map_err(wrap)?;
-            Ok(ElementMatrices {
-                nodes: b.nodes.to_vec(),
-                k: DMatrix::from_column_slice(12, 12, k.as_slice()),
-                m: DMatrix::from_column_slice(12, 12, m.as_slice()),
+    let beam_mats: Vec<Result<ElementMatrices, Error>> = (0..mesh.beams.len())
+        .into_par_iter()
+        .map(|index| {
+            with_beam_element(design, mesh, index, file, |el| {
+                let (k, m) = (el.stiffness()?, el.consistent_mass()?);
+                Ok(ElementMatrices {
+                    nodes: mesh.beams[index].nodes.to_vec(),
+                    k: DMatrix::from_column_slice(12, 12, k.as_slice()),
+                    m: DMatrix::from_column_slice(12, 12, m.as_slice()),
+                })
             })
         })
         .collect();
-    let shell_mats: Vec<Result<ElementMatrices, Error>> = mesh
-        .shells
-        .par_iter()
-        .map(|s| {
-            let patch = &design.shells[s.patch];
-            let material = &design.materials[&patch.material];
-            let el = ShellElement {
-                x: s.nodes.map(|i| mesh.nodes[i]),
-                thickness: patch.thickness,
-                material,
-            };
-            let wrap = |source| Error::Element {
-                file: file.to_string(),
-                path: format!("shells[{}]", s.patch),
-                source,
-            };
-            let k = el.stiffness().map_err(wrap)?;
-            let m = el.consistent_mass().map_err(wrap)?;
-            Ok(ElementMatrices {
-                nodes: s.nodes.to_vec(),
-                k: DMatrix::from_column_slice(24, 24, k.as_slice()),
-                m: DMatrix::from_column_slice(24, 24, m.as_slice()),
+    let shell_mats: Vec<Result<ElementMatrices, Error>> = (0..mesh.shells.len())
+        .into_par_iter()
+        .map(|index| {
+            with_shell_element(design, mesh, index, file, |el| {
+                let (k, m) = (el.stiffness()?, el.consistent_mass()?);
+                Ok(ElementMatrices {
+                    nodes: mesh.shells[index].nodes.to_vec(),
+                    k: DMatrix::from_column_slice(24, 24, k.as_slice()),
+                    m: DMatrix::from_column_slice(24, 24, m.as_slice()),
+                })
             })
         })
         .collect();
@@ -228,6 +194,60 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
     };
     check_null_dofs(&system, mesh, design, file)?;
     Ok(system)
+}
+
+/// Runs `f` on the element of mesh beam `index`; element errors name the design's beam line.
+pub(crate) fn with_beam_element<R>(
+    design: &Design,
+    mesh: &Mesh,
+    index: usize,
+    file: &str,
+    f: impl FnOnce(&BeamElement) -> Result<R, ElementError>,
+) -> Result<R, Error> {
+    let b = &mesh.beams[index];
+    let line = &design.beams[b.line];
+    let material = &design.materials[&line.material];
+    let section = design.sections[&line.section]
+        .properties(material.poisson_ratio)
+        .map_err(|source| Error::Element {
+            file: file.to_string(),
+            path: format!("sections.{}", line.section),
+            source,
+        })?;
+    let el = BeamElement {
+        x1: mesh.nodes[b.nodes[0]],
+        x2: mesh.nodes[b.nodes[1]],
+        orientation: b.orientation,
+        section: &section,
+        material,
+    };
+    f(&el).map_err(|source| Error::Element {
+        file: file.to_string(),
+        path: format!("beams[{}]", b.line),
+        source,
+    })
+}
+
+/// Runs `f` on the element of mesh shell `index`; element errors name the design's patch.
+pub(crate) fn with_shell_element<R>(
+    design: &Design,
+    mesh: &Mesh,
+    index: usize,
+    file: &str,
+    f: impl FnOnce(&ShellElement) -> Result<R, ElementError>,
+) -> Result<R, Error> {
+    let s = &mesh.shells[index];
+    let patch = &design.shells[s.patch];
+    let el = ShellElement {
+        x: s.nodes.map(|i| mesh.nodes[i]),
+        thickness: patch.thickness,
+        material: &design.materials[&patch.material],
+    };
+    f(&el).map_err(|source| Error::Element {
+        file: file.to_string(),
+        path: format!("shells[{}]", s.patch),
+        source,
+    })
 }
 
 /// Joints and rigid links first, then supports (so a support on a slave DOF lands on its

@@ -25,8 +25,12 @@
 //!   model is the more faithful one.
 //! - The drive holds the crank about A: a torsional spring of the gear train's stiffness, or
 //!   locked (crank clamped), or free. With a free drive the linkage's motion is resisted only
-//!   by the compliant segment: that mode is elastic at about √(k/J) with the PRBM or beam
-//!   segment, and a zero-frequency mechanism mode (reported `"kind": "rigid"`) with `"pin"`.
+//!   by the compliant segment: the linkage swings on its kinematic degree of freedom at about
+//!   √(k/J), straining nothing but the segment, and that mode is reported as
+//!   `"kind": "mechanism"` (see [`crate::modal`]); with `"pin"` it has no stiffness at all and
+//!   is a zero-frequency `"rigid"` mode. A drive stiffness or a locked crank removes it.
+//! - Every feature carries a part name ([`part`]), so each mode reports where its strain
+//!   energy sits (links, compliant segment, drive, wing).
 //!   Gear mass and rotary inertia sit on the crank at A; a motor's rotor inertia J is reflected
 //!   to the crank as N²J for a gear ratio N.
 //!
@@ -40,6 +44,20 @@ use serde::{Deserialize, Serialize};
 
 use super::{BeamLine, Design, Dof, Joint, NodeSelector, PointMass, ShellPatch, Spring, Support};
 use crate::error::Error;
+
+/// Part names of the features an actuator expands into.
+pub mod part {
+    pub const CRANK: &str = "crank";
+    pub const COUPLER: &str = "coupler";
+    pub const ROCKER: &str = "rocker";
+    /// The PRBM spring, or the flexure beam with the `"beam"` model.
+    pub const COMPLIANT_SEGMENT: &str = "compliant segment";
+    /// The gear train's torsional spring at A.
+    pub const DRIVE: &str = "drive";
+    pub const WING_SPAR: &str = "wing spar";
+    pub const BATTENS: &str = "battens";
+    pub const WING_MEMBRANE: &str = "wing membrane";
+}
 use crate::mechanism::{
     Circuit, FourBar, MechanismError, MechanismOptions, MechanismReport, PrbmSegment,
 };
@@ -296,12 +314,13 @@ impl Design {
             && self.springs.is_empty()
             && self.rigid_links.is_empty()
             && self.joints.is_empty()
-            && self.supports.is_empty());
+            && self.supports.is_empty()
+            && self.compliant_joints.is_empty());
         if has_features {
             return Err(Error::invalid(
                 file,
                 "actuator",
-                "a design with an `actuator` section is generated from it: remove points, beams, shells, point_masses, springs, rigid_links, joints and supports",
+                "a design with an `actuator` section is generated from it: remove points, beams, shells, point_masses, springs, rigid_links, joints, supports and compliant_joints",
             ));
         }
         let c = |path: &str, v: f64| {
@@ -458,16 +477,17 @@ impl Design {
         let wing_root_te = add(root_te.into());
 
         let hinge = [1.0, 0.0, 0.0];
-        let link = |points: [usize; 2], spec: &LinkSpec| BeamLine {
+        let link = |points: [usize; 2], spec: &LinkSpec, part: &str| BeamLine {
             points,
             section: spec.section.clone(),
             material: spec.material.clone(),
             elements: spec.elements,
             orientation: Some(hinge),
+            part: Some(part.to_string()),
         };
         let mut beams = vec![
-            link([crank_a, crank_b], &act.links.crank),
-            link([coupler_b, coupler_c], &act.links.coupler),
+            link([crank_a, crank_b], &act.links.crank, part::CRANK),
+            link([coupler_b, coupler_c], &act.links.coupler, part::COUPLER),
         ];
         let mut joints = vec![
             Joint::Revolute {
@@ -511,6 +531,7 @@ impl Design {
                     stiffness: k,
                     translation_axis: None,
                     rotation_axis: Some(hinge),
+                    part: Some(part::DRIVE.to_string()),
                 });
             }
         }
@@ -519,7 +540,7 @@ impl Design {
         match seg.model {
             SegmentModel::Pin => {
                 let ground_d = add(d);
-                beams.push(link([rocker_c, rocker_d], rocker_spec));
+                beams.push(link([rocker_c, rocker_d], rocker_spec, part::ROCKER));
                 joints.push(Joint::Revolute {
                     points: [ground_d, rocker_d],
                     axis: hinge,
@@ -528,7 +549,7 @@ impl Design {
             }
             SegmentModel::Prbm => {
                 let ground_d = add(d);
-                beams.push(link([rocker_c, rocker_d], rocker_spec));
+                beams.push(link([rocker_c, rocker_d], rocker_spec, part::ROCKER));
                 joints.push(Joint::Revolute {
                     points: [ground_d, rocker_d],
                     axis: hinge,
@@ -538,6 +559,7 @@ impl Design {
                     stiffness: mechanism.prbm_stiffness,
                     translation_axis: None,
                     rotation_axis: Some(hinge),
+                    part: Some(part::COMPLIANT_SEGMENT.to_string()),
                 });
                 supports.push(ground_support(ground_d));
             }
@@ -558,7 +580,7 @@ impl Design {
                 let flex_clamp =
                     add((dv - toward_c * ((1.0 - seg.gamma) * seg.length) + offset).into());
                 let rocker_p = if at_c {
-                    beams.push(link([rocker_c, rocker_d], rocker_spec));
+                    beams.push(link([rocker_c, rocker_d], rocker_spec, part::ROCKER));
                     rocker_c
                 } else {
                     let rocker_p = add(junction.into());
@@ -569,11 +591,11 @@ impl Design {
                     let far = rocker_spec.elements.saturating_sub(near).max(1);
                     beams.push(BeamLine {
                         elements: near,
-                        ..link([rocker_c, rocker_p], rocker_spec)
+                        ..link([rocker_c, rocker_p], rocker_spec, part::ROCKER)
                     });
                     beams.push(BeamLine {
                         elements: far,
-                        ..link([rocker_p, rocker_d], rocker_spec)
+                        ..link([rocker_p, rocker_d], rocker_spec, part::ROCKER)
                     });
                     rocker_p
                 };
@@ -583,6 +605,7 @@ impl Design {
                     material: seg.material.clone(),
                     elements: seg.elements,
                     orientation: Some(hinge),
+                    part: Some(part::COMPLIANT_SEGMENT.to_string()),
                 });
                 rigid_links.push(super::RigidLink {
                     points: [rocker_p, flex_tip],
@@ -598,6 +621,7 @@ impl Design {
             material: act.wing.spar_material.clone(),
             elements: span_divs,
             orientation: Some(hinge),
+            part: Some(part::WING_SPAR.to_string()),
         });
         if let Some(bat) = &act.wing.battens {
             section("wing.battens.section", &bat.section)?;
@@ -633,6 +657,7 @@ impl Design {
                     elements: chord_divs,
                     // Height out of the wing plane.
                     orientation: Some(outward.cross(&x_aft).into()),
+                    part: Some(part::BATTENS.to_string()),
                 });
             }
         }
@@ -641,6 +666,7 @@ impl Design {
             thickness: act.wing.thickness,
             material: act.wing.material.clone(),
             elements: [span_divs, chord_divs],
+            part: Some(part::WING_MEMBRANE.to_string()),
         }];
 
         let reflected = act.drive.motor_rotor_inertia * act.drive.gear_ratio.powi(2);
@@ -672,6 +698,10 @@ impl Design {
             supports,
             damping: self.damping.clone(),
             modes: self.modes,
+            compliant_joints: match seg.model {
+                SegmentModel::Pin => Vec::new(),
+                SegmentModel::Prbm | SegmentModel::Beam => vec![part::COMPLIANT_SEGMENT.into()],
+            },
             actuator: None,
         };
         design.validate(file)?;

@@ -73,6 +73,11 @@ pub struct Design {
     /// Number of modes to compute (default 6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modes: Option<usize>,
+    /// Parts that are the joints of a compliant mechanism (a pseudo-rigid-body spring, a
+    /// flexure): a mode storing most of its strain energy in them is reported as a mechanism
+    /// mode. An actuator names its compliant segment here itself.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub compliant_joints: Vec<String>,
     /// A flapping-wing actuator described by its dimensions; flapmodal generates the points,
     /// beams, shells, joints, springs and supports from it ([`actuator`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -122,6 +127,10 @@ pub struct BeamLine {
     /// global z, or global y for a beam parallel to z.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orientation: Option<[f64; 3]>,
+    /// Name of the part this feature belongs to (e.g. "spar"); modes report the share of
+    /// their strain energy stored in each part. Default: "beams", "shells" or "springs".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
 }
 
 /// A planar quadrilateral shell patch.
@@ -137,6 +146,10 @@ pub struct ShellPatch {
     /// Divisions `[n, m]`: n along corner 0→1, m along corner 1→2 (default `[1, 1]`).
     #[serde(default = "one_by_one")]
     pub elements: [usize; 2],
+    /// Name of the part this feature belongs to (e.g. "spar"); modes report the share of
+    /// their strain energy stored in each part. Default: "beams", "shells" or "springs".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
 }
 
 /// A concentrated mass.
@@ -167,6 +180,10 @@ pub struct Spring {
     /// Axis of a rotational (torsional) spring.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation_axis: Option<[f64; 3]>,
+    /// Name of the part this feature belongs to (e.g. "spar"); modes report the share of
+    /// their strain energy stored in each part. Default: "beams", "shells" or "springs".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
 }
 
 /// The second point moves with the first as a rigid body (master first).

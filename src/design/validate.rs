@@ -450,6 +450,24 @@ impl Design {
                 ));
             }
         }
+        if self.actuator.is_none() {
+            let parts: std::collections::BTreeSet<&str> = (self.beams.iter().map(|b| &b.part))
+                .chain(self.shells.iter().map(|s| &s.part))
+                .chain(self.springs.iter().map(|s| &s.part))
+                .filter_map(|p| p.as_deref())
+                .collect();
+            for (i, joint) in self.compliant_joints.iter().enumerate() {
+                if !parts.contains(joint.as_str()) {
+                    let known: Vec<&str> = parts.iter().copied().collect();
+                    return Err(c.err(
+                        format!("compliant_joints[{i}]"),
+                        format!(
+                            "names no part of the design: found {joint:?}, the parts are {known:?} (set `part` on beams, shells or springs)"
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(())
     }
 }

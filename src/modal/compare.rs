@@ -11,7 +11,7 @@
 use serde::Serialize;
 
 use super::mac::mac_matrix;
-use super::{ModalAnalysis, ModeKind};
+use super::{ModalAnalysis, Mode, ModeKind};
 
 /// How modes were paired.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -33,6 +33,24 @@ pub struct ModePair {
     pub frequency_change_pct: Option<f64>,
     pub damping_ratio: [Option<f64>; 2],
     pub damping_ratio_change_pct: Option<f64>,
+    pub kind: [ModeKind; 2],
+    /// The part holding the largest share of each mode's strain energy (`null` for rigid
+    /// modes): tells which pair is the flapping (mechanism-driven) mode and which are the wing's.
+    pub dominant_part: [Option<PartShare>; 2],
+}
+
+/// A part and its share of a mode's strain energy.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PartShare {
+    pub part: String,
+    pub share: f64,
+}
+
+fn dominant(mode: &Mode) -> Option<PartShare> {
+    mode.dominant_part().map(|(part, share)| PartShare {
+        part: part.to_string(),
+        share,
+    })
 }
 
 /// One mechanism metric of both designs.
@@ -155,6 +173,8 @@ pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
                 frequency_change_pct: change_pct(ma.frequency_hz, mb.frequency_hz),
                 damping_ratio: [ma.damping_ratio, mb.damping_ratio],
                 damping_ratio_change_pct: dz,
+                kind: [ma.kind, mb.kind],
+                dominant_part: [dominant(ma), dominant(mb)],
             }
         })
         .collect();
@@ -168,11 +188,17 @@ pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
             }
         }
     }
-    let kinds_differ = index_pairs.iter().any(|&(i, j)| {
-        (a.result.modes[i].kind == ModeKind::Rigid) != (b.result.modes[j].kind == ModeKind::Rigid)
-    });
-    if kinds_differ {
-        warnings.push("a rigid mode is paired with an elastic one".to_string());
+    for &(i, j) in &index_pairs {
+        let (ka, kb) = (a.result.modes[i].kind, b.result.modes[j].kind);
+        if ka != kb {
+            warnings.push(format!(
+                "mode {} of A ({}) is paired with mode {} of B ({})",
+                i + 1,
+                ka.name(),
+                j + 1,
+                kb.name()
+            ));
+        }
     }
     let mechanism = match (&a.result.mechanism, &b.result.mechanism) {
         (Some(x), Some(y)) => Some(MechanismComparison {

@@ -8,18 +8,28 @@
 //!   (Chopra, *Dynamics of Structures*, §13.2);
 //! - the largest nodal translation |uᵢ| and the node where it occurs.
 //!
-//! Rigid-body and mechanism modes are recognised by geometry ([`rigid`]) and reported with
-//! `"kind": "rigid"`, frequency 0 and no damping ratio (ζ is undefined at ω = 0), never dropped.
+//! - the share of its strain energy held by each named part of the model ([`energy`]).
+//!
+//! Modes are of three kinds. Rigid-body and zero-stiffness mechanism modes are recognised by
+//! geometry ([`rigid`]) and reported with `"kind": "rigid"`, frequency 0 and no damping ratio
+//! (ζ is undefined at ω = 0), never dropped. A mode storing most of its strain energy (more
+//! than [`MECHANISM_ENERGY_SHARE`]) in the design's `compliant_joints` — an actuator's
+//! compliant segment — is a compliant mechanism moving on its kinematic degree of freedom
+//! against its pseudo-rigid-body spring, the links and the wing riding along nearly rigidly:
+//! it is reported as `"kind": "mechanism"`, with its (physical, non-zero) frequency and
+//! damping ratio. All other modes are `"elastic"`.
 //! Every mode carries its residual on the original matrices; a mode above the tolerance is
 //! marked `"converged": false` and a warning says so.
 
 pub mod checks;
 pub mod compare;
 pub mod damping;
+pub mod energy;
 pub mod mac;
 pub mod rigid;
 pub mod sweep;
 
+use std::collections::BTreeMap;
 use std::f64::consts::PI;
 
 use schemars::JsonSchema;
@@ -50,12 +60,34 @@ pub struct AnalysisOptions {
     pub around_hz: Option<f64>,
 }
 
-/// Rigid-body/mechanism or elastic.
+/// Share of a mode's strain energy in the design's compliant joints above which the mode is a
+/// mechanism mode. "Most of it": the linkage's swing against the segment's spring stores
+/// 99 % or more there (the rest is the wing's flexing under the swing's inertia, of order
+/// (f₁/f₂)²), while the structure's own modes store a few % at most.
+pub const MECHANISM_ENERGY_SHARE: f64 = 0.5;
+
+/// What a mode does to the structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum ModeKind {
+    /// Deforms the structure.
     Elastic,
+    /// Strains nothing: rigid-body motion or a mechanism with no stiffness; f = 0.
     Rigid,
+    /// An actuator's linkage swinging on its kinematic degree of freedom, held by the compliant
+    /// segment alone (most of the strain energy there).
+    Mechanism,
+}
+
+impl ModeKind {
+    /// The field's word for it, as in the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModeKind::Elastic => "elastic",
+            ModeKind::Rigid => "rigid",
+            ModeKind::Mechanism => "mechanism",
+        }
+    }
 }
 
 /// A value per translation direction.
@@ -97,6 +129,22 @@ pub struct Mode {
     pub backward_error: f64,
     /// Whether the backward error meets [`BACKWARD_ERROR_TOLERANCE`] and φᵀMφ = 1 holds.
     pub converged: bool,
+    /// Share of the mode's strain energy in each part (summing to 1); empty for rigid modes.
+    pub strain_energy_fraction: BTreeMap<String, f64>,
+}
+
+impl Mode {
+    /// The part holding the largest share of the strain energy, with that share; `None` for
+    /// rigid modes.
+    pub fn dominant_part(&self) -> Option<(&str, f64)> {
+        self.strain_energy_fraction.iter().fold(
+            None,
+            |best: Option<(&str, f64)>, (part, &share)| match best {
+                Some((_, b)) if b >= share => best,
+                _ => Some((part.as_str(), share)),
+            },
+        )
+    }
 }
 
 /// The modal report of one design (the `--json` contract).
@@ -261,11 +309,12 @@ pub fn analyze(
         }
         let omega = match kind {
             ModeKind::Rigid => 0.0,
-            ModeKind::Elastic => lambda.max(0.0).sqrt(),
+            _ => lambda.max(0.0).sqrt(),
         };
         let damping_ratio = match (kind, rayleigh) {
-            (ModeKind::Elastic, Some(r)) if omega > 0.0 => Some(r.damping_ratio(omega)),
-            (ModeKind::Elastic, None) => Some(0.0),
+            (ModeKind::Rigid, _) => None,
+            (_, Some(r)) if omega > 0.0 => Some(r.damping_ratio(omega)),
+            (_, None) => Some(0.0),
             _ => None,
         };
         let gamma: [f64; 3] = [0, 1, 2].map(|d| dot(&shape, &m_r[d]));
@@ -324,8 +373,24 @@ pub fn analyze(
             residual,
             backward_error,
             converged,
+            strain_energy_fraction: BTreeMap::new(),
         });
         shapes.push(shape);
+    }
+    let energies = energy::strain_energy_by_part(design, &mesh, &shapes, file)?;
+    for (mode, e) in modes.iter_mut().zip(&energies) {
+        if mode.kind == ModeKind::Rigid {
+            continue;
+        }
+        mode.strain_energy_fraction = energy::fractions(e);
+        let in_joints: f64 = design
+            .compliant_joints
+            .iter()
+            .filter_map(|part| mode.strain_energy_fraction.get(part))
+            .sum();
+        if in_joints > MECHANISM_ENERGY_SHARE {
+            mode.kind = ModeKind::Mechanism;
+        }
     }
 
     let result = ModalResult {

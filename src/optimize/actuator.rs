@@ -375,6 +375,7 @@ impl Requirements {
             supports: Vec::new(),
             damping: t.damping.clone(),
             modes: t.modes,
+            compliant_joints: Vec::new(),
             actuator: Some(ActuatorSpec {
                 crank: x[0] * d,
                 coupler: x[1] * d,
@@ -1042,7 +1043,7 @@ impl ActuatorOptimization {
                         let elastic: Vec<_> = r
                             .modes
                             .iter()
-                            .filter(|mode| mode.kind == ModeKind::Elastic)
+                            .filter(|mode| mode.kind != ModeKind::Rigid)
                             .take(FRONT_MODES)
                             .collect();
                         (

@@ -210,11 +210,11 @@ fn modal_table(s: &mut String, r: &ModalResult) {
     let _ = writeln!(s, "## Modes\n");
     let _ = writeln!(
         s,
-        "| Mode | Kind | f [Hz] | ζ [%] | m_eff,x / m | m_eff,y / m | m_eff,z / m | max \\|u\\| [m/√kg] | at node | Residual | Backward error | Converged |"
+        "| Mode | Kind | f [Hz] | ζ [%] | m_eff,x / m | m_eff,y / m | m_eff,z / m | max \\|u\\| [m/√kg] | at node | Strain energy mostly in | Residual | Backward error | Converged |"
     );
     let _ = writeln!(
         s,
-        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---|"
     );
     let mut sum = [0.0; 3];
     for m in &r.modes {
@@ -222,17 +222,14 @@ fn modal_table(s: &mut String, r: &ModalResult) {
         sum[0] += e.ux;
         sum[1] += e.uy;
         sum[2] += e.uz;
-        let kind = match m.kind {
-            ModeKind::Elastic => "elastic",
-            ModeKind::Rigid => "rigid",
-        };
+        let kind = m.kind.name();
         let zeta = m
             .damping_ratio
             .map(|z| significant(100.0 * z, 3))
             .unwrap_or_else(|| "–".into());
         let _ = writeln!(
             s,
-            "| {} | {kind} | {} | {zeta} | {:.4} | {:.4} | {:.4} | {} | {} | {:.1e} | {:.1e} | {} |",
+            "| {} | {kind} | {} | {zeta} | {:.4} | {:.4} | {:.4} | {} | {} | {} | {:.1e} | {:.1e} | {} |",
             m.mode,
             significant(m.frequency_hz, 6),
             e.ux,
@@ -240,6 +237,7 @@ fn modal_table(s: &mut String, r: &ModalResult) {
             e.uz,
             significant(m.max_displacement, 4),
             m.max_displacement_node,
+            super::dominant_part_text(m),
             m.residual,
             m.backward_error,
             if m.converged { "yes" } else { "**NO**" }
@@ -247,7 +245,7 @@ fn modal_table(s: &mut String, r: &ModalResult) {
     }
     let _ = writeln!(
         s,
-        "| Σ | | | | {:.4} | {:.4} | {:.4} | | | | | |\n",
+        "| Σ | | | | {:.4} | {:.4} | {:.4} | | | | | | |\n",
         sum[0], sum[1], sum[2]
     );
 }

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 use crate::modal::compare::Comparison;
 use crate::modal::sweep::Sweep;
-use crate::modal::{ModalResult, ModeKind};
+use crate::modal::ModalResult;
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
@@ -94,15 +94,25 @@ pub fn to_json<T: serde::Serialize>(value: &T) -> String {
 
 /// `modes.csv`: one row per mode.
 pub fn modes_csv(result: &ModalResult) -> String {
+    let parts: std::collections::BTreeSet<&str> = result
+        .modes
+        .iter()
+        .flat_map(|m| m.strain_energy_fraction.keys().map(String::as_str))
+        .collect();
     let mut s = String::from(
-        "mode,kind,frequency_hz,angular_frequency_rad_s,damping_ratio,eff_mass_ux,eff_mass_uy,eff_mass_uz,max_displacement,max_displacement_node,residual,backward_error,converged\n",
+        "mode,kind,frequency_hz,angular_frequency_rad_s,damping_ratio,eff_mass_ux,eff_mass_uy,eff_mass_uz,max_displacement,max_displacement_node,residual,backward_error,converged",
     );
+    for part in &parts {
+        s.push(',');
+        s.push_str(&csv_field(&format!("strain_energy_fraction:{part}")));
+    }
+    s.push('\n');
     for m in &result.modes {
-        let _ = writeln!(
+        let _ = write!(
             s,
             "{},{},{:.9e},{:.9e},{},{:.6e},{:.6e},{:.6e},{:.6e},{},{:.3e},{:.3e},{}",
             m.mode,
-            kind_name(m.kind),
+            m.kind.name(),
             m.frequency_hz,
             m.angular_frequency,
             m.damping_ratio
@@ -117,14 +127,33 @@ pub fn modes_csv(result: &ModalResult) -> String {
             m.backward_error,
             m.converged
         );
+        for part in &parts {
+            match m.strain_energy_fraction.get(*part) {
+                Some(share) => {
+                    let _ = write!(s, ",{share:.6e}");
+                }
+                None => s.push(','),
+            }
+        }
+        s.push('\n');
     }
     s
 }
 
-fn kind_name(kind: ModeKind) -> &'static str {
-    match kind {
-        ModeKind::Elastic => "elastic",
-        ModeKind::Rigid => "rigid",
+/// A CSV field, quoted when it holds a comma, a quote or a line break (RFC 4180).
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+/// "wing membrane (97.3 %)", or "–" for a rigid mode.
+pub(crate) fn dominant_part_text(m: &crate::modal::Mode) -> String {
+    match m.dominant_part() {
+        Some((part, share)) => format!("{part} ({:.1} %)", 100.0 * share),
+        None => "–".to_string(),
     }
 }
 
@@ -150,15 +179,15 @@ pub fn modes_table(result: &ModalResult) -> String {
     }
     let _ = writeln!(
         s,
-        "{:>4}  {:<7}  {:>14}  {:>10}  {:>7}  {:>7}  {:>7}  {:>11}  {:>9}",
+        "{:>4}  {:<9}  {:>14}  {:>10}  {:>7}  {:>7}  {:>7}  {:>11}  {:>9}  strain energy mostly in",
         "mode", "kind", "frequency [Hz]", "damping", "m_x", "m_y", "m_z", "max |u|", "bwd err"
     );
     for m in &result.modes {
         let _ = writeln!(
             s,
-            "{:>4}  {:<7}  {:>14.6}  {:>10}  {:>7.4}  {:>7.4}  {:>7.4}  {:>11.4e}  {:>9.1e}{}",
+            "{:>4}  {:<9}  {:>14.6}  {:>10}  {:>7.4}  {:>7.4}  {:>7.4}  {:>11.4e}  {:>9.1e}  {}{}",
             m.mode,
-            kind_name(m.kind),
+            m.kind.name(),
             m.frequency_hz,
             m.damping_ratio
                 .map(|z| format!("{z:.6}"))
@@ -168,6 +197,7 @@ pub fn modes_table(result: &ModalResult) -> String {
             m.effective_mass_fraction.uz,
             m.max_displacement,
             m.backward_error,
+            dominant_part_text(m),
             if m.converged { "" } else { "  NOT CONVERGED" }
         );
     }
@@ -288,12 +318,16 @@ pub fn comparison_markdown(c: &Comparison) -> String {
     );
     let _ = writeln!(
         s,
-        "| mode A | mode B | MAC | f A [Hz] | f B [Hz] | Δf | ζ A | ζ B | Δζ |\n|---|---|---|---|---|---|---|---|---|"
+        "| mode A | mode B | MAC | f A [Hz] | f B [Hz] | Δf | ζ A | ζ B | Δζ | strain energy mostly in (A / B) |\n|---|---|---|---|---|---|---|---|---|---|"
     );
+    let share = |d: &Option<crate::modal::compare::PartShare>| match d {
+        Some(d) => format!("{} {:.0} %", d.part, 100.0 * d.share),
+        None => "–".to_string(),
+    };
     for p in &c.pairs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.4} | {:.4} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {:.4} | {} | {} | {} | {} | {} / {} |",
             p.mode_a,
             p.mode_b,
             p.mac
@@ -304,7 +338,9 @@ pub fn comparison_markdown(c: &Comparison) -> String {
             opt_pct(p.frequency_change_pct),
             opt_num(p.damping_ratio[0]),
             opt_num(p.damping_ratio[1]),
-            opt_pct(p.damping_ratio_change_pct)
+            opt_pct(p.damping_ratio_change_pct),
+            share(&p.dominant_part[0]),
+            share(&p.dominant_part[1])
         );
     }
     if let Some(m) = &c.mechanism {

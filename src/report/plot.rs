@@ -154,14 +154,19 @@ pub fn write_modal_figures(
 pub fn mode_title(mode: &crate::modal::Mode) -> String {
     match mode.kind {
         ModeKind::Rigid => format!("Mode {} — rigid-body / mechanism mode (f = 0)", mode.mode),
-        ModeKind::Elastic => {
+        ModeKind::Elastic | ModeKind::Mechanism => {
             let zeta = match mode.damping_ratio {
                 Some(0.0) => "0 (undamped)".to_string(),
                 Some(z) => format!("{} %", significant(100.0 * z, 3)),
                 None => "–".into(),
             };
+            let what = if mode.kind == ModeKind::Mechanism {
+                " (mechanism)"
+            } else {
+                ""
+            };
             format!(
-                "Mode {} — f = {} Hz, ζ = {zeta}",
+                "Mode {}{what} — f = {} Hz, ζ = {zeta}",
                 mode.mode,
                 significant(mode.frequency_hz, 5)
             )

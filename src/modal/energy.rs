@@ -1,0 +1,137 @@
+//! Where a mode stores its strain energy: the share of `½ φᵀKφ` held by each part of the model.
+//!
+//! This is the element strain energy of Nastran (`ESE`) and Abaqus (`ELSE`) summed over the
+//! parts a design names (`"part"` on beams, shells and springs; an actuator names its links,
+//! compliant segment, drive and wing): for element e with global stiffness Kₑ and nodal motion
+//! φₑ, Eₑ = ½ φₑᵀKₑφₑ; for a spring, E = ½ k (n·(φ₂ − φ₁))². The parts' energies add up to
+//! ½ φᵀKφ = ½ω² of the mass-normalised mode, since supports, joints and rigid links store none.
+//! Fractions tell a designer which component a mode exercises, and decide which modes are
+//! mechanism modes (see [`super::MECHANISM_ENERGY_SHARE`]).
+//!
+//! Energies are summed in element order after a parallel map, so the fractions do not depend
+//! on the thread count.
+
+use std::collections::BTreeMap;
+
+use nalgebra::{DVector, Vector3};
+use rayon::prelude::*;
+
+use crate::assembly::{with_beam_element, with_shell_element};
+use crate::design::Design;
+use crate::element::DOFS_PER_NODE;
+use crate::error::Error;
+use crate::mesh::Mesh;
+
+/// Part name of the beams, shells and springs a design leaves unnamed.
+pub const UNNAMED_BEAMS: &str = "beams";
+/// See [`UNNAMED_BEAMS`].
+pub const UNNAMED_SHELLS: &str = "shells";
+/// See [`UNNAMED_BEAMS`].
+pub const UNNAMED_SPRINGS: &str = "springs";
+
+/// Strain energy (J per unit modal amplitude², i.e. for φᵀMφ = 1 kg) of every part, per mode.
+/// `shapes` are full-DOF mode shapes (`6 × nodes` each).
+pub fn strain_energy_by_part(
+    design: &Design,
+    mesh: &Mesh,
+    shapes: &[Vec<f64>],
+    file: &str,
+) -> Result<Vec<BTreeMap<String, f64>>, Error> {
+    let modes = shapes.len();
+    let energies = |nodes: &[usize], k: &[f64], size: usize| -> Vec<f64> {
+        let k = nalgebra::DMatrixView::from_slice(k, size, size);
+        shapes
+            .iter()
+            .map(|shape| {
+                let u = DVector::from_iterator(
+                    size,
+                    nodes.iter().flat_map(|&n| {
+                        shape[n * DOFS_PER_NODE..(n + 1) * DOFS_PER_NODE]
+                            .iter()
+                            .copied()
+                    }),
+                );
+                0.5 * u.dot(&(k * &u))
+            })
+            .collect()
+    };
+    let beams: Vec<Result<Vec<f64>, Error>> = (0..mesh.beams.len())
+        .into_par_iter()
+        .map(|i| {
+            with_beam_element(design, mesh, i, file, |el| {
+                Ok(energies(
+                    &mesh.beams[i].nodes,
+                    el.stiffness()?.as_slice(),
+                    12,
+                ))
+            })
+        })
+        .collect();
+    let shells: Vec<Result<Vec<f64>, Error>> = (0..mesh.shells.len())
+        .into_par_iter()
+        .map(|i| {
+            with_shell_element(design, mesh, i, file, |el| {
+                Ok(energies(
+                    &mesh.shells[i].nodes,
+                    el.stiffness()?.as_slice(),
+                    24,
+                ))
+            })
+        })
+        .collect();
+
+    let mut by_part: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); modes];
+    let mut add = |part: &str, e: &[f64]| {
+        for (mode, &value) in by_part.iter_mut().zip(e) {
+            *mode.entry(part.to_string()).or_insert(0.0) += value;
+        }
+    };
+    for (record, e) in mesh.beams.iter().zip(beams) {
+        let part = design.beams[record.line].part.as_deref();
+        add(part.unwrap_or(UNNAMED_BEAMS), &e?);
+    }
+    for (record, e) in mesh.shells.iter().zip(shells) {
+        let part = design.shells[record.patch].part.as_deref();
+        add(part.unwrap_or(UNNAMED_SHELLS), &e?);
+    }
+    for s in &design.springs {
+        let (axis, offset) = match (&s.translation_axis, &s.rotation_axis) {
+            (Some(a), _) => (a, 0),
+            (_, Some(a)) => (a, 3),
+            _ => continue,
+        };
+        let n = Vector3::new(axis[0], axis[1], axis[2]).normalize();
+        let e: Vec<f64> = shapes
+            .iter()
+            .map(|shape| {
+                let part = |p: usize| match mesh.point_nodes[p] {
+                    Some(node) => {
+                        let d = node * DOFS_PER_NODE + offset;
+                        Vector3::new(shape[d], shape[d + 1], shape[d + 2])
+                    }
+                    None => Vector3::zeros(),
+                };
+                let stretch = match s.points.as_slice() {
+                    [a, b] => n.dot(&(part(*b) - part(*a))),
+                    [a] => n.dot(&part(*a)),
+                    _ => 0.0,
+                };
+                0.5 * s.stiffness * stretch * stretch
+            })
+            .collect();
+        add(s.part.as_deref().unwrap_or(UNNAMED_SPRINGS), &e);
+    }
+    Ok(by_part)
+}
+
+/// Each part's share of the total; all zero when the mode strains nothing (a rigid mode).
+pub fn fractions(energy: &BTreeMap<String, f64>) -> BTreeMap<String, f64> {
+    let total: f64 = energy.values().map(|e| e.max(0.0)).sum();
+    energy
+        .iter()
+        .map(|(part, &e)| {
+            let share = if total > 0.0 { e.max(0.0) / total } else { 0.0 };
+            (part.clone(), share)
+        })
+        .collect()
+}
