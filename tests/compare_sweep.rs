@@ -191,6 +191,9 @@ fn cli_compare_json_has_the_contract_keys() {
         "frequency_change_pct",
         "damping_ratio",
         "damping_ratio_change_pct",
+        // Beyond the contract: what each mode is and where its energy sits.
+        "kind",
+        "dominant_part",
     ];
     for (i, p) in pairs.iter().enumerate() {
         let obj = p.as_object().unwrap();
@@ -205,6 +208,9 @@ fn cli_compare_json_has_the_contract_keys() {
         assert_eq!(p["frequency_hz"].as_array().unwrap().len(), 2);
         assert_eq!(p["damping_ratio"].as_array().unwrap().len(), 2);
         assert!(p["frequency_change_pct"].as_f64().unwrap().abs() <= 1e-9);
+        // A design against itself: the same kind and the same dominant part on both sides.
+        assert_eq!(p["kind"][0], p["kind"][1]);
+        assert_eq!(p["dominant_part"][0], p["dominant_part"][1]);
     }
     assert!(out
         .join("compare-coarse-a-coarse-b")
