@@ -150,10 +150,10 @@ pub struct CompliantSegment {
     /// Name of a material in `materials`; its `allowable_stress`, if given, is checked.
     pub material: String,
     /// Characteristic radius factor γ (default 0.85).
-    #[serde(default = "default_gamma")]
+    #[serde(default = "crate::mechanism::prbm::default_gamma")]
     pub gamma: f64,
     /// Stiffness coefficient K_Θ (default 2.65).
-    #[serde(default = "default_stiffness_coefficient")]
+    #[serde(default = "crate::mechanism::prbm::default_stiffness_coefficient")]
     pub stiffness_coefficient: f64,
     /// FE representation (default "prbm").
     #[serde(default)]
@@ -163,13 +163,8 @@ pub struct CompliantSegment {
     pub elements: usize,
 }
 
-fn default_gamma() -> f64 {
-    0.85
-}
-fn default_stiffness_coefficient() -> f64 {
-    2.65
-}
-fn default_segment_elements() -> usize {
+/// Flexure beam elements by default (also the optimiser template's).
+pub(crate) fn default_segment_elements() -> usize {
     8
 }
 

@@ -46,11 +46,11 @@ pub const PARAMETRIC_ANGLE_COEFFICIENT: f64 = 1.2385;
 /// (transverse end force): 64° in rad.
 pub const VALIDITY_LIMIT_RAD: f64 = 64.0 * std::f64::consts::PI / 180.0;
 
-fn default_gamma() -> f64 {
+pub(crate) fn default_gamma() -> f64 {
     DEFAULT_CHARACTERISTIC_RADIUS_FACTOR
 }
 
-fn default_stiffness_coefficient() -> f64 {
+pub(crate) fn default_stiffness_coefficient() -> f64 {
     DEFAULT_STIFFNESS_COEFFICIENT
 }
 

@@ -80,7 +80,6 @@ use crate::design::actuator::{
 use crate::design::{Damping, Design, SectionSpec};
 use crate::error::Error;
 use crate::material::Isotropic;
-use crate::mechanism::prbm::{DEFAULT_CHARACTERISTIC_RADIUS_FACTOR, DEFAULT_STIFFNESS_COEFFICIENT};
 use crate::mechanism::{
     synthesize_crank_rocker, FourBar, Grashof, MechanismOptions, MechanismReport, PrbmSegment,
     TransmissionBand, VALIDITY_LIMIT_RAD,
@@ -192,19 +191,6 @@ impl DesignBounds {
     }
 }
 
-fn default_gamma() -> f64 {
-    DEFAULT_CHARACTERISTIC_RADIUS_FACTOR
-}
-
-fn default_stiffness_coefficient() -> f64 {
-    DEFAULT_STIFFNESS_COEFFICIENT
-}
-
-fn default_segment_elements() -> usize {
-    // Same default as `CompliantSegment::elements`.
-    8
-}
-
 /// The structure of the generated actuator designs: everything of an actuator design file
 /// except the link lengths and the segment length, which the optimisation chooses.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -234,7 +220,9 @@ pub struct ActuatorTemplate {
     pub modes: Option<usize>,
 }
 
-/// The compliant segment of the template: its length is a decision variable.
+/// The compliant segment of the template: [`CompliantSegment`] without its length, which is a
+/// decision variable. (A separate type because serde's `flatten` cannot be combined with
+/// `deny_unknown_fields`; the defaults are the design's.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentTemplate {
@@ -243,16 +231,16 @@ pub struct SegmentTemplate {
     /// Material name; it must give an `allowable_stress` (the stress constraint).
     pub material: String,
     /// Characteristic radius factor γ in (0, 1] (default 0.85).
-    #[serde(default = "default_gamma")]
+    #[serde(default = "crate::mechanism::prbm::default_gamma")]
     pub gamma: f64,
     /// Stiffness coefficient K_Θ (default 2.65).
-    #[serde(default = "default_stiffness_coefficient")]
+    #[serde(default = "crate::mechanism::prbm::default_stiffness_coefficient")]
     pub stiffness_coefficient: f64,
     /// FE representation (default "prbm").
     #[serde(default)]
     pub model: SegmentModel,
     /// Beam elements when `model` is "beam" (default 8).
-    #[serde(default = "default_segment_elements")]
+    #[serde(default = "crate::design::actuator::default_segment_elements")]
     pub elements: usize,
 }
 
