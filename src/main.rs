@@ -140,6 +140,10 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // faer's parallel dense kernels split their reductions by the thread count, so the last
+    // digits of a dense solve changed with RAYON_NUM_THREADS. Sequential kernels make every
+    // report byte-identical on any machine; the parallelism left is over designs and elements.
+    faer::set_global_parallelism(faer::Par::Seq);
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -110,5 +110,50 @@ pub fn model_warnings(design: &Design, mesh: &Mesh) -> Vec<String> {
             "beams[{l}] is so short for its section that shear deformation dominates bending (12EI/(kGAL²) > 1): consider a shell or solid model"
         ));
     }
+    slenderness_warnings(design, &mut w);
     w
+}
+
+/// Length over section depth above which a beam line is suspicious: a 1 m rod of 0.1 mm wire
+/// is 10⁴; a 1 m bar typed in mm (1000) with its section in m is 5·10⁴ and more.
+const MAX_BEAM_SLENDERNESS: f64 = 1.0e4;
+/// Patch size over thickness above which a shell patch is suspicious: a 0.3 m wing of 50 µm
+/// film is 6·10³; the same wing typed in mm with its thickness in m is 6·10⁶.
+const MAX_SHELL_SLENDERNESS: f64 = 1.0e5;
+
+/// The mm-in-SI slip of coordinates (sections and thicknesses in m, points in mm) makes
+/// members 1000 times too long for their sections: flag lines and patches whose length over
+/// depth is beyond anything physical.
+fn slenderness_warnings(design: &Design, w: &mut Vec<String>) {
+    let point = |i: usize| nalgebra::Vector3::from(design.points[i]);
+    for (i, line) in design.beams.iter().enumerate() {
+        let length = (point(line.points[1]) - point(line.points[0])).norm();
+        let (Some(section), Some(material)) = (
+            design.sections.get(&line.section),
+            design.materials.get(&line.material),
+        ) else {
+            continue;
+        };
+        let Ok(props) = section.properties(material.poisson_ratio) else {
+            continue;
+        };
+        let ratio = length / props.area.sqrt();
+        if ratio > MAX_BEAM_SLENDERNESS {
+            w.push(format!(
+                "beams[{i}] is {ratio:.3e} times longer ({length:.3e} m) than its section is deep (√A = {:.3e} m): are the coordinates in mm while the sections are in m?",
+                props.area.sqrt()
+            ));
+        }
+    }
+    for (i, patch) in design.shells.iter().enumerate() {
+        let c = patch.points.map(point);
+        let size = (0..4).map(|k| (c[(k + 1) % 4] - c[k]).norm()).sum::<f64>() / 4.0;
+        let ratio = size / patch.thickness;
+        if ratio > MAX_SHELL_SLENDERNESS {
+            w.push(format!(
+                "shells[{i}] is {ratio:.3e} times wider ({size:.3e} m) than it is thick ({:.3e} m): are the coordinates in mm while the thickness is in m?",
+                patch.thickness
+            ));
+        }
+    }
 }

@@ -24,18 +24,29 @@ pub const RIGID_DEFORMATION_RATIO: f64 = 3e-8;
 
 /// The largest relative deformation of any element or spring in the full-DOF `shape`.
 pub fn deformation_ratio(design: &Design, mesh: &Mesh, shape: &[f64]) -> f64 {
-    let mut worst: f64 = 0.0;
+    // Element deformation is measured against the largest element motion of the mode, not
+    // each element's own: an element left still by a mechanism mode moves by round-off only,
+    // and that noise is no rigid motion of its own (a hinge at a shell corner was reported as
+    // an elastic mode at 0 Hz).
+    let (mut max_residual, mut max_total): (f64, f64) = (0.0, 0.0);
     let mut nodes_buf: Vec<usize> = Vec::with_capacity(4);
-    for b in &mesh.beams {
+    let elements = mesh
+        .beams
+        .iter()
+        .map(|b| &b.nodes[..])
+        .chain(mesh.shells.iter().map(|s| &s.nodes[..]));
+    for nodes in elements {
         nodes_buf.clear();
-        nodes_buf.extend_from_slice(&b.nodes);
-        worst = worst.max(element_ratio(mesh, &nodes_buf, shape));
+        nodes_buf.extend_from_slice(nodes);
+        let (residual, total) = element_ratio(mesh, &nodes_buf, shape);
+        max_residual = max_residual.max(residual);
+        max_total = max_total.max(total);
     }
-    for s in &mesh.shells {
-        nodes_buf.clear();
-        nodes_buf.extend_from_slice(&s.nodes);
-        worst = worst.max(element_ratio(mesh, &nodes_buf, shape));
-    }
+    let mut worst: f64 = if max_total > 0.0 {
+        (max_residual / max_total).sqrt()
+    } else {
+        0.0
+    };
     for s in &design.springs {
         let (axis, offset) = match (&s.translation_axis, &s.rotation_axis) {
             (Some(a), _) => (a, 0),
@@ -62,15 +73,15 @@ pub fn deformation_ratio(design: &Design, mesh: &Mesh, shape: &[f64]) -> f64 {
     worst
 }
 
-/// Relative norm of the non-rigid part of one element's nodal motion.
-fn element_ratio(mesh: &Mesh, nodes: &[usize], shape: &[f64]) -> f64 {
+/// Squared norms of the non-rigid part of one element's nodal motion and of the motion itself.
+fn element_ratio(mesh: &Mesh, nodes: &[usize], shape: &[f64]) -> (f64, f64) {
     let centre = nodes.iter().map(|&n| mesh.nodes[n]).sum::<Vector3<f64>>() / nodes.len() as f64;
     let size = nodes
         .iter()
         .map(|&n| (mesh.nodes[n] - centre).norm())
         .fold(0.0, f64::max);
     if size <= 0.0 {
-        return 0.0;
+        return (0.0, 0.0);
     }
     // Unknowns p = (t, ω·size); rows: u_i = t + (ω·size) × (r_i/size), size·θ_i = ω·size.
     let mut normal = Matrix6::<f64>::zeros();
@@ -97,10 +108,10 @@ fn element_ratio(mesh: &Mesh, nodes: &[usize], shape: &[f64]) -> f64 {
         total += value * value;
     }
     if total <= 0.0 {
-        return 0.0;
+        return (0.0, 0.0);
     }
     let Some(p) = normal.cholesky().map(|c| c.solve(&rhs)) else {
-        return 0.0;
+        return (0.0, total);
     };
     let residual: f64 = rows
         .iter()
@@ -109,5 +120,5 @@ fn element_ratio(mesh: &Mesh, nodes: &[usize], shape: &[f64]) -> f64 {
             (value - fit).powi(2)
         })
         .sum();
-    (residual.max(0.0) / total).sqrt()
+    (residual.max(0.0), total)
 }

@@ -1135,7 +1135,7 @@ pub fn front_modal_csv(summary: &[FrontModalSummary]) -> String {
 
 /// Number of progress steps [`optimize_actuator`] reports: the generations of both passes.
 pub fn progress_steps(settings: &Nsga2Settings) -> usize {
-    2 * settings.generations
+    settings.generations.saturating_mul(2)
 }
 
 fn optimize_error(requirements: &Requirements, source: super::OptimizeError) -> Error {

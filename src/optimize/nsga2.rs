@@ -71,6 +71,12 @@ impl Default for Nsga2Settings {
     }
 }
 
+/// Largest population [`Nsga2Settings::validate`] accepts: sorting is O(N²) per generation,
+/// so 10⁵ already takes minutes; larger requests are refused before any allocation.
+pub const MAX_POPULATION: usize = 100_000;
+/// Largest number of evaluations `N·(generations + 1)` of one run.
+pub const MAX_EVALUATIONS: usize = 100_000_000;
+
 impl Nsga2Settings {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), OptimizeError> {
@@ -78,6 +84,24 @@ impl Nsga2Settings {
             return Err(OptimizeError::InvalidSetting {
                 field: "population",
                 reason: format!("expected an even number >= 4, found {}", self.population),
+            });
+        }
+        if self.population > MAX_POPULATION {
+            return Err(OptimizeError::InvalidSetting {
+                field: "population",
+                reason: format!("{} exceeds the limit of {MAX_POPULATION}", self.population),
+            });
+        }
+        let evaluations = self
+            .population
+            .saturating_mul(self.generations.saturating_add(1));
+        if evaluations > MAX_EVALUATIONS {
+            return Err(OptimizeError::InvalidSetting {
+                field: "generations",
+                reason: format!(
+                    "{} generations of {} designs is {evaluations} evaluations, more than the limit of {MAX_EVALUATIONS}",
+                    self.generations, self.population
+                ),
             });
         }
         check_probability("crossover_probability", self.crossover_probability)?;
