@@ -1,0 +1,56 @@
+//! The requirements loader of `optimize`: raw bytes (first byte even) or the shipped
+//! cases/requirements.json with structure-aware mutations (first byte odd). Valid requirements
+//! go on to a tiny NSGA-II run (population 4, 2 generations) and the generated baseline and
+//! compromise designs are validated and expanded. Never a panic; the JSON has no NaN/Inf.
+#![no_main]
+use arbitrary::Unstructured;
+use flapmodal::optimize::actuator::{optimize_actuator, Requirements};
+use flapmodal::optimize::nsga2::Nsga2Settings;
+use flapmodal_fuzz::{check_error, check_json_finite, FILE};
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&first, rest)) = data.split_first() else {
+        return;
+    };
+    let text = if first % 2 == 0 {
+        match std::str::from_utf8(rest) {
+            Ok(t) => t.to_string(),
+            Err(_) => return,
+        }
+    } else {
+        let mut u = Unstructured::new(rest);
+        let mut v: serde_json::Value =
+            serde_json::from_str(flapmodal_fuzz::SHIPPED_REQUIREMENTS).expect("shipped");
+        if flapmodal_fuzz::mutate(&mut v, &mut u).is_err() {
+            return;
+        }
+        serde_json::to_string(&v).expect("serialise")
+    };
+    let requirements = match Requirements::from_json_str(&text, FILE) {
+        Ok(r) => r,
+        Err(e) => return check_error(&e, FILE),
+    };
+    let settings = Nsga2Settings {
+        population: 4,
+        generations: 2,
+        seed: u64::from(first),
+        ..Default::default()
+    };
+    let optimization = match optimize_actuator(&requirements, &settings, None) {
+        Ok(o) => o,
+        Err(e) => return check_error(&e, FILE),
+    };
+    let json: serde_json::Value =
+        serde_json::from_str(&flapmodal::report::to_json(&optimization)).expect("JSON");
+    check_json_finite(&json, "$");
+    for d in [
+        optimization.baseline().to_design(&requirements, "b"),
+        optimization.compromise().to_design(&requirements, "c"),
+    ] {
+        match d.validate(FILE).and_then(|()| d.expand_actuator(FILE)) {
+            Ok(_) => {}
+            Err(e) => check_error(&e, FILE),
+        }
+    }
+});
