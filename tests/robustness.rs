@@ -549,7 +549,7 @@ fn assert_warned(v: &Value, file: &str, needle: &str) {
         .find(|w| w.contains(needle))
         .unwrap_or_else(|| panic!("no warning with {needle:?} in {warnings:?}"));
     assert!(
-        err.contains(&format!("warning: ")) && err.contains(w.as_str()),
+        err.contains("warning: ") && err.contains(w.as_str()),
         "stderr lacks {w:?}: {err}"
     );
     assert!(md.contains(w.as_str()), "report.md lacks {w:?}");
@@ -650,6 +650,11 @@ fn error_classes_name_the_file_and_the_key_path() {
     let mut v = act.clone();
     v["actuator"]["coupler"] = json!(-0.027);
     cases.push(("negative-link.json", v, vec!["actuator.coupler"]));
+    // Fuzz finding (design_mutate): zero spanwise wing divisions with battens panicked in
+    // step_by(0) during the actuator expansion.
+    let mut v = act.clone();
+    v["actuator"]["wing"]["elements"] = json!([0, 6]);
+    cases.push(("wing-zero.json", v, vec!["actuator.wing.elements"]));
     for (file, v, names) in &cases {
         let p = write_json(tmp.path(), file, v);
         let o = run(&["analyze", s(&p), "--out", s(&out)], &[]);

@@ -602,6 +602,14 @@ impl Design {
         if let Some(bat) = &act.wing.battens {
             section("wing.battens.section", &bat.section)?;
             material("wing.battens.material", &bat.material)?;
+            if span_divs == 0 {
+                // Without this, 0 % count == 0 passed and step_by(0) panicked (fuzz finding).
+                return Err(Error::invalid(
+                    file,
+                    "actuator.wing.elements",
+                    "the spanwise divisions must be at least 1, found 0",
+                ));
+            }
             if bat.count == 0 || span_divs % bat.count != 0 {
                 return Err(Error::invalid(
                     file,
