@@ -9,8 +9,11 @@
 //! `partial_self_adjoint_eigen` (thick-restart Lanczos on `L⁻¹ M L⁻ᵀ`, same factorization).
 //!
 //! Run: `cargo bench --bench sparse_eigen` (plain `harness = false` main).
-//! `SPARSE_BENCH_DOFS=5000,20000` overrides the sizes; `SPARSE_BENCH_BASELINE_DOFS=0` skips the
-//! faer comparison; `SPARSE_BENCH_THREADS=1` runs the Sturm count sequentially.
+//! `SPARSE_BENCH_DOFS=5000,20000` overrides the sizes; `SPARSE_BENCH_PLATES=100,130` adds the
+//! real FV16 plate (MITC4, mesh and assembly timed too) at those divisions;
+//! `SPARSE_BENCH_BASELINE_DOFS=0` skips the faer comparison; `SPARSE_BENCH_THREADS=1` runs
+//! sequentially; `SPARSE_BENCH_BLOCK`, `SPARSE_BENCH_BASIS` override the block size and basis;
+//! `SPARSE_BENCH_CROSSOVER=4,6,8` times dense against sparse on the plate at those divisions.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -23,6 +26,9 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Col, Conj, Mat, MatMut, MatRef, Par, Side};
+use flapmodal::assembly;
+use flapmodal::design::Design;
+use flapmodal::mesh::Mesh;
 use flapmodal::solve::sparse::kronecker::{
     kronecker_eigenvalues, kronecker_shell_pencil, mass_block, stiffness_block, Grid,
 };
@@ -77,15 +83,107 @@ struct Row {
     wall: f64,
 }
 
+/// The cantilevered FV16 plate (references.md) meshed `div × div` with MITC4 shells, through
+/// the library's own mesh and assembly; returns the reduced `K`, `M` and the assembly time.
+fn plate(div: usize) -> (SparseColMat<usize, f64>, SparseColMat<usize, f64>, f64) {
+    let text = format!(
+        r#"{{ "name": "plate{div}", "materials": {{ "steel": {{ "youngs_modulus": 2.0e11, "poisson_ratio": 0.3, "density": 8000.0 }} }},
+  "points": [[0,0,0],[10,0,0],[10,10,0],[0,10,0]],
+  "shells": [ {{ "points": [0,1,2,3], "thickness": 0.05, "material": "steel", "elements": [{div}, {div}] }} ],
+  "supports": [ {{ "at": {{ "line": [0, 3] }}, "fixed": ["ux","uy","uz","rx","ry","rz"] }} ] }}"#
+    );
+    let design = Design::from_json_str(&text, "bench").expect("valid plate");
+    let t = Instant::now();
+    let mesh = Mesh::generate(&design, "bench").expect("mesh");
+    let system = assembly::assemble(&design, &mesh, "bench").expect("assembly");
+    let assembly_time = t.elapsed().as_secs_f64();
+    let to_faer = |a: &sprs::CsMat<f64>| {
+        let n = a.rows();
+        let symbolic = faer::sparse::SymbolicSparseColMat::new_checked(
+            n,
+            a.cols(),
+            a.indptr().into_raw_storage().to_vec(),
+            None,
+            a.indices().to_vec(),
+        );
+        SparseColMat::new(symbolic, a.data().to_vec())
+    };
+    (to_faer(&system.k), to_faer(&system.m), assembly_time)
+}
+
+/// Dense against sparse solve time (best of three, 10 modes) on the FV16 plate at small
+/// divisions: where the automatic choice should switch ([`flapmodal::solve::DENSE_MAX_DOFS`]).
+fn dense_sparse_crossover(divisions: &[usize], options: &EigenOptions) {
+    use flapmodal::solve::{solve, SolverChoice};
+    println!("dense vs sparse, FV16 plate, {MODES} modes, best of 3 solves");
+    println!(
+        "{:>5} {:>6} {:>9} {:>9} {:>7} {:>9}",
+        "div", "DOF", "dense s", "sparse s", "ratio", "max dλ/λ"
+    );
+    for &div in divisions {
+        let text = format!(
+            r#"{{ "name": "plate{div}", "materials": {{ "steel": {{ "youngs_modulus": 2.0e11, "poisson_ratio": 0.3, "density": 8000.0 }} }},
+  "points": [[0,0,0],[10,0,0],[10,10,0],[0,10,0]],
+  "shells": [ {{ "points": [0,1,2,3], "thickness": 0.05, "material": "steel", "elements": [{div}, {div}] }} ],
+  "supports": [ {{ "at": {{ "line": [0, 3] }}, "fixed": ["ux","uy","uz","rx","ry","rz"] }} ] }}"#
+        );
+        let design = Design::from_json_str(&text, "bench").expect("valid plate");
+        let mesh = Mesh::generate(&design, "bench").expect("mesh");
+        let system = assembly::assemble(&design, &mesh, "bench").expect("assembly");
+        let time = |choice: SolverChoice| {
+            let mut best = f64::INFINITY;
+            let mut last = None;
+            for _ in 0..3 {
+                let t = Instant::now();
+                let r = solve(&system.k, &system.m, choice, options);
+                best = best.min(t.elapsed().as_secs_f64());
+                last = r.ok();
+            }
+            (best, last)
+        };
+        let (td, d) = time(SolverChoice::Dense);
+        let (ts, sp) = time(SolverChoice::Sparse);
+        let diff = match (d, sp) {
+            (Some((d, _)), Some((s, _))) => d
+                .eigenvalues
+                .iter()
+                .zip(&s.eigenvalues)
+                .map(|(a, b)| ((a - b) / a).abs())
+                .fold(0.0, f64::max),
+            _ => f64::NAN,
+        };
+        println!(
+            "{:>5} {:>6} {:>9.4} {:>9.4} {:>7.2} {:>9.1e}",
+            div,
+            system.k.rows(),
+            td,
+            ts,
+            td / ts,
+            diff
+        );
+    }
+}
+
+/// One benchmark model: the Kronecker pencil with its closed-form spectrum, or the plate.
+enum Case {
+    Kronecker(usize),
+    Plate(usize),
+}
+
 fn main() {
     let sizes = env_list(
         "SPARSE_BENCH_DOFS",
         &[5_000, 20_000, 60_000, 100_000, 150_000, 300_000],
     );
+    let plates = env_list("SPARSE_BENCH_PLATES", &[]);
     let baseline_dofs = env_list("SPARSE_BENCH_BASELINE_DOFS", &[20_000]);
     let threads = env_list("SPARSE_BENCH_THREADS", &[2])[0];
+    let block = env_list("SPARSE_BENCH_BLOCK", &[]).first().copied();
+    let basis = env_list("SPARSE_BENCH_BASIS", &[]).first().copied();
     let settings = SparseSolverSettings {
         threads,
+        block_size: block,
+        max_basis: basis,
         ..Default::default()
     };
     let options = EigenOptions {
@@ -93,17 +191,33 @@ fn main() {
         shift: None,
         tolerance: 1e-8,
     };
-    println!("sparse shift-invert block Lanczos, Kronecker shell pencil, {MODES} modes, threads {threads}");
+    println!("sparse shift-invert block Lanczos, {MODES} modes, threads {threads}, block {block:?}, basis {basis:?}");
     println!(
-        "{:>8} {:>10} {:>7} {:>7} | {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} | {:>5} {:>5} | {:>8} {:>8} {:>6} | {:>7}",
-        "DOF", "nnz(L)", "wall s", "cpu s", "analys", "factor", "iter", "solves", "refine", "sturm",
-        "vecs", "rest", "max err", "max res", "sturm", "peak MiB"
+        "{:>9} {:>8} {:>10} {:>7} {:>7} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} | {:>5} {:>5} | {:>8} {:>8} {:>6} | {:>7}",
+        "model", "DOF", "nnz(L)", "wall s", "cpu s", "asmbly", "analys", "order", "factor", "iter",
+        "solves", "ortho", "mass", "proj", "refine", "sturm", "vecs", "rest", "max err",
+        "max res", "sturm", "peak MiB"
     );
     let mut rows = Vec::new();
-    for &dofs in &sizes {
-        let grid = Grid::clamped_square_with_dofs(dofs);
-        let (k, m) = kronecker_shell_pencil(&grid, &stiffness_block(), &mass_block(false));
-        let exact = kronecker_eigenvalues(&grid, &stiffness_block(), &mass_block(false));
+    let cases: Vec<Case> = sizes
+        .iter()
+        .map(|&d| Case::Kronecker(d))
+        .chain(plates.iter().map(|&d| Case::Plate(d)))
+        .collect();
+    for case in &cases {
+        let (label, k, m, exact, assembly_time) = match *case {
+            Case::Kronecker(dofs) => {
+                let grid = Grid::clamped_square_with_dofs(dofs);
+                let (k, m) = kronecker_shell_pencil(&grid, &stiffness_block(), &mass_block(false));
+                let exact = kronecker_eigenvalues(&grid, &stiffness_block(), &mass_block(false));
+                ("kronecker".to_string(), k, m, Some(exact), f64::NAN)
+            }
+            Case::Plate(div) => {
+                let (k, m, t) = plate(div);
+                (format!("plate{div}"), k, m, None, t)
+            }
+        };
+        // Peak of the solve alone, above the resident K and M (assembly excluded).
         reset_peak_rss();
         let base_rss = peak_rss_mib();
         let (t0, c0) = (Instant::now(), process_cpu());
@@ -112,35 +226,52 @@ fn main() {
         let peak = peak_rss_mib() - base_rss;
         match result {
             Ok((sol, rep)) => {
-                let err = sol
-                    .eigenvalues
-                    .iter()
-                    .zip(&exact)
-                    .map(|(c, e)| ((c - e) / e).abs())
-                    .fold(0.0, f64::max);
+                let err = exact.map_or(f64::NAN, |exact| {
+                    sol.eigenvalues
+                        .iter()
+                        .zip(&exact)
+                        .map(|(c, e)| ((c - e) / e).abs())
+                        .fold(0.0, f64::max)
+                });
                 let res = sol.residuals.iter().cloned().fold(0.0, f64::max);
+                let l = &rep.lanczos;
                 println!(
-                    "{:>8} {:>10} {:>7.3} {:>7.3} | {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} | {:>5} {:>5} | {:>8.1e} {:>8.1e} {:>6} | {:>7.0}",
+                    "{:>9} {:>8} {:>10} {:>7.3} {:>7.3} | {:>6.3} {:>6.3} {:>6.3} {:>6.3} | {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} | {:>6.3} {:>6.3} | {:>5} {:>5} | {:>8.1e} {:>8.1e} {:>6} | {:>7.0}",
+                    label,
                     k.nrows(),
                     rep.factor_nonzeros,
                     wall,
                     cpu,
+                    assembly_time,
                     rep.analysis.as_secs_f64(),
+                    rep.ordering.as_secs_f64(),
                     rep.factorization.as_secs_f64(),
                     rep.iteration.as_secs_f64(),
-                    rep.lanczos.solve_time.as_secs_f64(),
+                    l.solve_time.as_secs_f64(),
+                    l.orthogonalization_time.as_secs_f64(),
+                    l.mass_time.as_secs_f64(),
+                    l.projection_time.as_secs_f64(),
                     rep.refinement.as_secs_f64(),
                     rep.sturm.as_secs_f64(),
-                    rep.lanczos.solved_vectors,
-                    rep.lanczos.restarts,
+                    l.solved_vectors,
+                    l.restarts,
                     err,
                     res,
                     format!("{:?}", sol.sturm_check),
                     peak
                 );
-                rows.push(Row { n: k.nrows(), wall });
+                if matches!(case, Case::Plate(_)) {
+                    let hz: Vec<String> = sol
+                        .eigenvalues
+                        .iter()
+                        .map(|l| format!("{:.4}", l.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)))
+                        .collect();
+                    println!("{:>9} f [Hz] {}", "", hz.join(" "));
+                } else {
+                    rows.push(Row { n: k.nrows(), wall });
+                }
             }
-            Err(e) => println!("{:>8} failed: {e}", k.nrows()),
+            Err(e) => println!("{:>9} {:>8} failed: {e}", label, k.nrows()),
         }
     }
     if rows.len() >= 2 {
@@ -158,6 +289,10 @@ fn main() {
             .sum::<f64>()
             / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
         println!("growth exponent of the wall time: t ∝ n^{slope:.2}");
+    }
+    let crossover = env_list("SPARSE_BENCH_CROSSOVER", &[]);
+    if !crossover.is_empty() {
+        dense_sparse_crossover(&crossover, &options);
     }
     for &dofs in baseline_dofs.iter().filter(|&&d| d > 0) {
         baseline(dofs, &options, &settings);

@@ -379,8 +379,11 @@ fn small_model_uses_the_dense_path() {
 }
 
 #[test]
-fn sequential_and_overlapped_sturm_agree() {
-    // One thread or two: identical numbers (the Sturm thread only counts).
+fn one_and_two_threads_agree() {
+    // One thread or two (parallel dense kernels in the factorization, block solves split by
+    // columns): the same pencil and iteration, so only the summation order of the factor's
+    // dense updates differs — eigenvalues agree to round-off (1e-12: four orders above double
+    // rounding, four below the 1e-8 the solvers are held to).
     let g = grid(14, 13, GridSupport::ClampedEdge);
     let (k, m) = pencil(&g, false);
     let run = |threads| {
@@ -393,7 +396,7 @@ fn sequential_and_overlapped_sturm_agree() {
             .0
     };
     let (a, b) = (run(1), run(2));
-    assert_eq!(a.eigenvalues, b.eigenvalues);
+    assert_close(&a.eigenvalues, &b.eigenvalues, 1e-12);
     assert_eq!(a.sturm_check, SturmCheck::Passed);
     assert_eq!(b.sturm_check, SturmCheck::Passed);
 }
@@ -477,4 +480,27 @@ fn agrees_with_the_dense_solver() {
     let dense =
         flapmodal::solve::dense::solve_dense(k.as_ref(), m.as_ref(), &options(8, None)).unwrap();
     assert_close(&sparse.eigenvalues, &dense.eigenvalues, 1e-8);
+    // One default shift and one residual definition (solve/mod.rs) for both paths: the same σ,
+    // and each path's reported residuals equal `solve::residuals` recomputed independently from
+    // K, M and the returned pairs (to the round-off of the residual itself: 1e-12 absolute, a
+    // thousand times below the 1e-8 tolerance).
+    assert_eq!(sparse.shift, dense.shift);
+    assert_eq!(
+        sparse.shift,
+        flapmodal::solve::default_shift(k.as_ref(), m.as_ref()).unwrap()
+    );
+    for sol in [&sparse, &dense] {
+        let again = flapmodal::solve::residuals(
+            k.as_ref(),
+            m.as_ref(),
+            &sol.eigenvalues,
+            sol.eigenvectors.as_ref(),
+        );
+        for (r, q) in sol.residuals.iter().zip(&again) {
+            assert!(
+                *r <= 1e-8 && (r - q).abs() <= 1e-12,
+                "residual {r:e} vs recomputed {q:e}"
+            );
+        }
+    }
 }

@@ -13,9 +13,10 @@
 //! - [`sparse`]: shift-invert Lanczos on a sparse factorization of `K − σM`, with a Sturm
 //!   count that confirms no mode below the highest returned one was skipped.
 //!
-//! Every solver returns mass-normalised eigenvectors (`φᵀ M φ = 1`) in ascending order of `λ`,
-//! with the relative residual `‖Kφ − λMφ‖ / ‖Kφ‖` of each pair measured on the original
-//! matrices.
+//! Both solvers share one default shift `σ = −10⁻¹⁰ ‖K‖_F/‖M‖_F` ([`default_shift`]) and one
+//! residual definition, `‖Kφ − λMφ‖ / max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖)` with `λ₀ = √ε ‖K‖_F/‖M‖_F`
+//! ([`residuals`], [`residual_denominator`]), measured on the original matrices. Every solver
+//! returns mass-normalised eigenvectors (`φᵀ M φ = 1`) in ascending order of `λ`.
 //!
 //! This is the only module that touches faer.
 
@@ -33,8 +34,7 @@ pub struct EigenOptions {
     /// Shift `σ` in rad²/s². `None` picks a small negative shift from the matrices' scale, so the
     /// lowest modes (rigid ones included) are found.
     pub shift: Option<f64>,
-    /// Relative residual `‖Kφ − λMφ‖ / ‖Kφ‖` (or `/ ‖λMφ‖` for rigid modes) that every returned
-    /// pair must meet.
+    /// Relative residual ([`residuals`]) that every returned pair must meet.
     pub tolerance: f64,
 }
 
@@ -70,7 +70,7 @@ pub struct EigenSolution {
     pub eigenvalues: Vec<f64>,
     /// `n × modes`, column `i` belongs to `eigenvalues[i]`, `φᵀ M φ = 1`.
     pub eigenvectors: Mat<f64>,
-    /// Relative residual `‖Kφ − λMφ‖ / max(‖Kφ‖, ‖λMφ‖)` of each pair, measured on K and M.
+    /// Relative residual of each pair, measured on K and M ([`residuals`]).
     pub residuals: Vec<f64>,
     /// The shift `σ` actually used (rad²/s²).
     pub shift: f64,
@@ -98,29 +98,32 @@ pub enum SolveError {
 use faer::sparse::SparseColMatRef;
 use faer::MatRef;
 
-/// Relative size of the default shift: `σ = −DEFAULT_SHIFT_FRACTION · λ_hi`, where
-/// `λ_hi = max_i K_ii / M_ii` bounds the spectrum from the high side. Small enough that the low
-/// modes lose no digits (the error in λ grows like ε λ²/|σ|), large enough that `K − σM` is
-/// safely definite on the rigid-body null space of K.
-pub const DEFAULT_SHIFT_FRACTION: f64 = 1e-8;
+/// Relative size of the default shift, shared by both solvers:
+/// `σ = −DEFAULT_SHIFT_FRACTION · ‖K‖_F/‖M‖_F` ([`default_shift`]).
+///
+/// The Frobenius ratio is of the order of the largest eigenvalue, so `σ` sits far below the
+/// elastic spectrum of any realistic mesh: the wanted `θ = 1/(λ − σ)` of the sparse Lanczos do
+/// not cluster, and `K − σM` stays numerically definite on the rigid-body null space of a
+/// singular `K`. Accuracy: with rigid modes present the dense reduction's absolute error
+/// `ε‖C‖ = ε/|σ|` costs an elastic mode a relative `ε λ/|σ| ≈ 2·10⁻⁶ λ/(‖K‖_F/‖M‖_F)`, far below
+/// 10⁻⁸ for the low modes of any model of more than a few elements; the sparse path locks the
+/// rigid modes instead.
+pub const DEFAULT_SHIFT_FRACTION: f64 = 1e-10;
 
-/// `max_i K_ii / M_ii` over the DOFs that carry mass: an upper scale of the spectrum.
+/// `‖K‖_F / ‖M‖_F` over the stored entries: a scale of the upper spectrum (rad²/s²), shared by
+/// the default shift and the residual definition. `None` when either matrix is zero.
 pub fn spectrum_scale(
     k: SparseColMatRef<'_, usize, f64>,
     m: SparseColMatRef<'_, usize, f64>,
 ) -> Option<f64> {
-    let kd = diagonal(k);
-    let md = diagonal(m);
-    let scale = kd
-        .iter()
-        .zip(&md)
-        .filter(|(_, &mi)| mi > 0.0)
-        .map(|(&ki, &mi)| ki / mi)
-        .fold(0.0, f64::max);
-    (scale.is_finite() && scale > 0.0).then_some(scale)
+    let frob = |a: SparseColMatRef<'_, usize, f64>| a.val().iter().map(|v| v * v).sum::<f64>();
+    let (kk, mm) = (frob(k), frob(m));
+    let scale = (kk / mm).sqrt();
+    (kk > 0.0 && mm > 0.0 && scale.is_finite()).then_some(scale)
 }
 
-/// The default negative shift for a lowest-modes search.
+/// The default negative shift for a lowest-modes search, `−DEFAULT_SHIFT_FRACTION ·
+/// ‖K‖_F/‖M‖_F`.
 pub fn default_shift(
     k: SparseColMatRef<'_, usize, f64>,
     m: SparseColMatRef<'_, usize, f64>,
@@ -130,6 +133,24 @@ pub fn default_shift(
         available: 0,
     })?;
     Ok(-DEFAULT_SHIFT_FRACTION * scale)
+}
+
+/// The eigenvalue below which a mode counts as rigid in the residual denominator:
+/// `λ₀ = √ε · ‖K‖_F/‖M‖_F`, the smallest eigenvalue double precision resolves next to the top
+/// of the spectrum.
+pub fn rigid_scale(spectrum_scale: f64) -> f64 {
+    f64::EPSILON.sqrt() * spectrum_scale
+}
+
+/// Denominator of the relative residual, the one definition both solvers use:
+/// `max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖)` with `λ₀` from [`rigid_scale`]. The last term measures a
+/// rigid-body mode (`Kφ ≈ 0`, `λ ≈ 0`) against the smallest resolvable eigenvalue instead of
+/// dividing round-off by round-off.
+pub fn residual_denominator(kphi_norm: f64, mphi_norm: f64, lambda: f64, rigid_scale: f64) -> f64 {
+    kphi_norm
+        .max(lambda.abs() * mphi_norm)
+        .max(rigid_scale * mphi_norm)
+        .max(f64::MIN_POSITIVE)
 }
 
 /// Diagonal of a square CSC matrix.
@@ -167,8 +188,8 @@ pub fn finite_entries(a: SparseColMatRef<'_, usize, f64>) -> bool {
     a.val().iter().all(|v| v.is_finite())
 }
 
-/// Relative residual `‖Kφ − λMφ‖ / max(‖Kφ‖, ‖λMφ‖, ε‖K‖₁‖φ‖)` of each pair. The last term
-/// keeps rigid modes (λ ≈ 0, Kφ ≈ 0) from dividing round-off by round-off.
+/// Relative residual `‖Kφ − λMφ‖ / max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖)` of each pair
+/// ([`residual_denominator`]; the sparse solver's acceptance test uses the same quotient).
 ///
 /// In models whose parts differ in stiffness by many orders (stiff links, a film wing) this
 /// ratio cannot fall below about ε λ_max/λ even for the exact eigenvector rounded to double:
@@ -179,17 +200,11 @@ pub fn residuals(
     eigenvalues: &[f64],
     vectors: MatRef<'_, f64>,
 ) -> Vec<f64> {
+    let lambda0 = rigid_scale(spectrum_scale(k, m).unwrap_or(0.0));
     pair_norms(k, m, eigenvalues, vectors)
         .into_iter()
-        .map(|p| {
-            let floor = f64::EPSILON * p.scale * p.phi;
-            let denom = p.kphi.max(p.lambda_mphi).max(floor);
-            if denom > 0.0 {
-                p.residual / denom
-            } else {
-                0.0
-            }
-        })
+        .zip(eigenvalues)
+        .map(|(p, &lambda)| p.residual / residual_denominator(p.kphi, p.mphi, lambda, lambda0))
         .collect()
 }
 
@@ -223,8 +238,8 @@ struct PairNorms {
     residual: f64,
     /// ‖Kφ‖
     kphi: f64,
-    /// |λ| ‖Mφ‖
-    lambda_mphi: f64,
+    /// ‖Mφ‖
+    mphi: f64,
     /// ‖φ‖
     phi: f64,
     /// ‖K‖₁ + |λ| ‖M‖₁
@@ -255,7 +270,7 @@ fn pair_norms(
             PairNorms {
                 residual,
                 kphi: norm(&kphi),
-                lambda_mphi: lambda.abs() * norm(&mphi),
+                mphi: norm(&mphi),
                 phi: norm(&phi),
                 scale: k_norm + lambda.abs() * m_norm,
             }
@@ -304,10 +319,12 @@ pub enum SolverChoice {
     Sparse,
 }
 
-/// Largest model the automatic choice solves densely: the dense path's O(n³) reduction takes a
-/// few seconds at this size on 2 cores (1 s at 1,632 DOF). To be lowered once the sparse
-/// path is measured faster.
-pub const DENSE_MAX_DOFS: usize = 2500;
+/// Largest model the automatic choice solves densely. Measured crossover (`SPARSE_BENCH_CROSSOVER`
+/// in `benches/sparse_eigen.rs`, FV16 plate, 10 modes, best of three, 2-core machine): dense /
+/// sparse time 0.76 at 72 DOF, 0.97 at 180, 2.9 at 252, 9.9 at 660, 79 at 1,632. Below about
+/// 200 DOFs the two cost the same (well under 10 ms); above, the sparse path wins and also
+/// confirms the mode count by a Sturm check.
+pub const DENSE_MAX_DOFS: usize = 200;
 
 impl std::fmt::Display for SolverChoice {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -11,9 +11,9 @@
 //! 1. One symbolic analysis (AMD ordering, supernodes) of the union pattern of `K` and `M`
 //!    serves every numeric factorization. No dense `n × n` matrix is formed, except for tiny
 //!    models with fewer DOFs carrying mass than a Krylov basis needs (≤ 2000 DOFs).
-//! 2. `K − σM = LLᵀ`. Default `σ = −10⁻¹⁰ ‖K‖_F/‖M‖_F` (the Frobenius ratio is of the order of
-//!    the largest eigenvalue): below the elastic spectrum of realistic meshes, so no clustering
-//!    of the wanted `θ`, yet `K − σM` stays numerically definite for singular `K`. A pivot that
+//! 2. `K − σM = LLᵀ`. Default `σ = −10⁻¹⁰ ‖K‖_F/‖M‖_F` ([`super::default_shift`], shared with
+//!    the dense path): below the elastic spectrum of realistic meshes, so no clustering of the
+//!    wanted `θ`, yet `K − σM` stays numerically definite for singular `K`. A pivot that
 //!    fails, or keeps only round-off of its diagonal, grows `|σ|` 1000× (three times) before
 //!    [`SolveError::NotPositiveDefinite`] (a direction with neither stiffness nor mass). A user
 //!    `σ` inside the spectrum: intranodal Bunch–Kaufman `LBLᵀ`; `σ` on an eigenvalue is moved
@@ -25,8 +25,8 @@
 //!    the null space of `M`) and a Rayleigh–Ritz step on `(K, M)`: `φᵀ M φ = I`, `λ` is a
 //!    Rayleigh quotient of the original matrices.
 //! 5. Every returned pair meets `‖Kφ − λMφ‖ / max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖) ≤ tolerance`, with
-//!    `λ₀ = √ε ‖K‖_F/‖M‖_F` (rigid modes, `Kφ ≈ 0`, are measured against the smallest
-//!    eigenvalue double precision resolves), or sits within 4× of that quotient's rounding
+//!    `λ₀ = √ε ‖K‖_F/‖M‖_F` (the shared definition, [`super::residuals`]: rigid modes, `Kφ ≈ 0`,
+//!    are measured against the smallest eigenvalue double precision resolves), or sits within 4× of that quotient's rounding
 //!    floor `64 ε ‖|K||φ| + |λ||M||φ|‖ / (same)` — an ill-conditioned pencil can make the
 //!    tolerance unreachable; the residuals returned say so. Otherwise the Lanczos tolerance is
 //!    tightened 100× and the iteration continues.
@@ -47,6 +47,7 @@ mod pencil;
 use super::{EigenOptions, EigenSolution, SolveError, SturmCheck};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve;
+use faer::reborrow::*;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 use lanczos::{BlockLanczos, ShiftInvertOperator, Target};
@@ -56,8 +57,6 @@ use std::time::{Duration, Instant};
 
 pub use lanczos::LanczosStats;
 
-/// Default shift `σ = −DEFAULT_SHIFT_FRACTION · ‖K‖_F/‖M‖_F`.
-const DEFAULT_SHIFT_FRACTION: f64 = 1e-10;
 /// Converged pairs beyond those requested: they place the Sturm fence in a gap.
 const EXTRA_PAIRS: usize = 2;
 /// Relative gap between neighbouring eigenvalues that a Sturm fence may sit in.
@@ -80,9 +79,11 @@ pub struct SparseSolverSettings {
     pub max_basis: Option<usize>,
     /// Restarts allowed per convergence attempt.
     pub max_restarts: usize,
-    /// Threads: with 2 or more, the Sturm-count factorization runs on a second thread while
-    /// the iteration converges (one more factor in memory). faer's own kernels stay
-    /// sequential (no gain measured on 2 cores, faer-notes).
+    /// Threads (`None`-free default: rayon's pool size, at most 2): with 2 or more, the
+    /// factorizations use faer's parallel dense kernels inside supernodes and each block solve
+    /// splits its right-hand sides across threads. The Sturm-count factorization runs after
+    /// the iteration, once the Krylov basis and the first factor are freed (peak memory: one
+    /// factor).
     pub threads: usize,
 }
 
@@ -92,9 +93,9 @@ impl Default for SparseSolverSettings {
             block_size: None,
             max_basis: None,
             max_restarts: 50,
-            threads: std::thread::available_parallelism()
-                .map(|p| p.get().min(2))
-                .unwrap_or(1),
+            // rayon's pool size honours RAYON_NUM_THREADS, so one variable sets every thread
+            // count of a run (benches/calculix_plate.sh sets it equal to OMP_NUM_THREADS).
+            threads: rayon::current_num_threads().clamp(1, 2),
         }
     }
 }
@@ -104,6 +105,8 @@ impl Default for SparseSolverSettings {
 pub struct SparseSolveReport {
     /// Input checks, union pattern, ordering and symbolic factorization.
     pub analysis: Duration,
+    /// The ordering and symbolic factorization alone (part of `analysis`).
+    pub ordering: Duration,
     /// Numeric factorization of `K − σM` (all attempts).
     pub factorization: Duration,
     /// Lanczos iteration.
@@ -166,8 +169,14 @@ pub fn solve_sparse_with(
         }
     }
     let t0 = Instant::now();
-    let pencil = Pencil::new(k, m, Par::Seq)?;
+    let par = if settings.threads >= 2 {
+        Par::rayon(settings.threads)
+    } else {
+        Par::Seq
+    };
+    let pencil = Pencil::new(k, m, par)?;
     report.analysis = t0.elapsed();
+    report.ordering = pencil.symbolic_time;
     report.factor_nonzeros = pencil.factor_len();
     let n = pencil.dim();
     let available = pencil.dofs_with_mass();
@@ -178,7 +187,7 @@ pub fn solve_sparse_with(
         });
     }
     let scale = pencil.spectral_scale();
-    let default_shift = -DEFAULT_SHIFT_FRACTION * scale;
+    let default_shift = -super::DEFAULT_SHIFT_FRACTION * scale;
     pencil.check_unsupported_dofs(options.shift.unwrap_or(default_shift))?;
     if options.modes == 0 {
         return Ok((
@@ -196,14 +205,16 @@ pub fn solve_sparse_with(
         modes: options.modes,
         user_shift: options.shift,
         tolerance: options.tolerance,
-        zero_scale: f64::EPSILON.sqrt() * scale,
+        zero_scale: super::rigid_scale(scale),
         scale,
     };
 
     let t1 = Instant::now();
-    let (mut sigma, mut factor) = factor_at_shift(&pencil, options.shift, default_shift)?;
+    let (mut sigma, first_factor) = factor_at_shift(&pencil, options.shift, default_shift)?;
     report.factorization = t1.elapsed();
-    let mut definite = matches!(factor, Factor::Llt { .. });
+    let mut definite = matches!(first_factor, Factor::Llt { .. });
+    // `None` once the Krylov attempt has freed it for the Sturm factorization.
+    let mut factor = Some(first_factor);
 
     let mut wanted = (options.modes + EXTRA_PAIRS).min(available);
     let mut block = settings.block_size.unwrap_or(8).max(1);
@@ -242,10 +253,16 @@ pub fn solve_sparse_with(
                 block,
                 basis,
                 max_restarts: settings.max_restarts,
-                overlap_sturm: settings.threads >= 2,
+                threads: settings.threads.max(1),
                 more_pairs_possible: wanted < available,
             };
-            krylov_solve(&pencil, &factor, &lanczos, &search, &mut report)?
+            if factor.is_none() {
+                // Freed by the previous attempt's Sturm count: factor again at the same shift.
+                let t = Instant::now();
+                factor = Some(refactor(&pencil, sigma, definite)?);
+                report.factorization += t.elapsed();
+            }
+            krylov_solve(&pencil, &mut factor, &lanczos, &search, &mut report)?
         };
         let retry = attempts < 4 && !report.dense_fallback;
         match outcome {
@@ -269,8 +286,10 @@ pub fn solve_sparse_with(
                 // Move σ off the eigenvalue by 10⁻⁶ of its scale and factor again.
                 let t = Instant::now();
                 let nudged = sigma + 1e-6 * sigma.abs().max(search.zero_scale);
-                (sigma, factor) = factor_at_shift(&pencil, Some(nudged), default_shift)?;
-                definite = matches!(factor, Factor::Llt { .. });
+                drop(factor.take());
+                let (s, f) = factor_at_shift(&pencil, Some(nudged), default_shift)?;
+                definite = matches!(f, Factor::Llt { .. });
+                (sigma, factor) = (s, Some(f));
                 report.factorization += t.elapsed();
             }
             KrylovOutcome::Stalled(_) if retry => {
@@ -304,9 +323,11 @@ enum KrylovOutcome {
 }
 
 fn default_basis(wanted: usize, block: usize) -> usize {
-    // Wanted pairs plus six blocks: about one restart for ten modes (measured best between
-    // four and twelve blocks at 20k–100k DOFs), basis memory well below the factor's.
-    let target = (2 * wanted).max(wanted + 6 * block);
+    // Wanted pairs plus four blocks. Measured at 100k DOFs, 10 modes, block 8 (benches/
+    // sparse_eigen.rs, Kronecker pencil and FV16 plate 130×130): bases of 64 and 48 vectors
+    // solve the same 96 / 72 vectors, 40 and 32 need up to 25 % more; 48 keeps 25 % less
+    // basis memory than 64.
+    let target = (2 * wanted).max(wanted + 4 * block);
     target.div_ceil(block) * block
 }
 
@@ -348,6 +369,17 @@ fn factor_at_shift(
     }
 }
 
+/// The factorization of `K − σM` again at an accepted shift (after the Sturm count freed it).
+fn refactor(pencil: &Pencil<'_>, sigma: f64, definite: bool) -> Result<Factor, SolveError> {
+    if definite {
+        pencil
+            .factor_llt(sigma)
+            .ok_or(SolveError::NotPositiveDefinite { shift: sigma })
+    } else {
+        Ok(pencil.factor_lblt(sigma))
+    }
+}
+
 /// Converged eigenpairs of the original pencil, ascending in `λ`.
 struct Candidates {
     lambda: Vec<f64>,
@@ -360,16 +392,56 @@ struct Candidates {
 struct PencilOperator<'p, 'a> {
     pencil: &'p Pencil<'a>,
     factor: &'p Factor,
-    workspace: RefCell<SolveWorkspace>,
+    /// One workspace per solving thread.
+    workspaces: RefCell<Vec<SolveWorkspace>>,
+}
+
+impl<'p, 'a> PencilOperator<'p, 'a> {
+    fn new(pencil: &'p Pencil<'a>, factor: &'p Factor, threads: usize) -> Self {
+        Self {
+            pencil,
+            factor,
+            workspaces: RefCell::new(
+                (0..threads.max(1))
+                    .map(|_| SolveWorkspace::default())
+                    .collect(),
+            ),
+        }
+    }
 }
 
 impl ShiftInvertOperator for PencilOperator<'_, '_> {
     fn dim(&self) -> usize {
         self.pencil.dim()
     }
-    fn solve_in_place(&self, x: MatMut<'_, f64>) {
-        self.pencil
-            .solve_in_place(self.factor, x, &mut self.workspace.borrow_mut());
+    /// The right-hand sides are split into one column group per thread: each group streams the
+    /// factor once with a multi-vector kernel, so two groups on two cores nearly halve the
+    /// time of a block solve (the supernodal solve itself is sequential in faer).
+    fn solve_in_place(&self, mut x: MatMut<'_, f64>) {
+        let mut workspaces = self.workspaces.borrow_mut();
+        let groups = workspaces.len().min(x.ncols()).max(1);
+        if groups == 1 {
+            self.pencil
+                .solve_in_place(self.factor, x, &mut workspaces[0]);
+            return;
+        }
+        let (pencil, factor) = (self.pencil, self.factor);
+        let ncols = x.ncols();
+        std::thread::scope(|scope| {
+            let mut rest = x.rb_mut();
+            let mut start = 0;
+            for (g, ws) in workspaces.iter_mut().take(groups).enumerate() {
+                let end = ncols * (g + 1) / groups;
+                let (group, tail) = rest.split_at_col_mut(end - start);
+                rest = tail;
+                start = end;
+                if g + 1 == groups {
+                    pencil.solve_in_place(factor, group, ws);
+                } else {
+                    scope.spawn(move || pencil.solve_in_place(factor, group, ws));
+                }
+            }
+        });
     }
     fn mass(&self, x: MatRef<'_, f64>, y: MatMut<'_, f64>) {
         sym_matmul(self.pencil.m, x, y);
@@ -383,7 +455,8 @@ struct LanczosSetup {
     block: usize,
     basis: usize,
     max_restarts: usize,
-    overlap_sturm: bool,
+    /// Threads for the block solves.
+    threads: usize,
     /// More pairs than `wanted` exist (a cluster at the end can be extended).
     more_pairs_possible: bool,
 }
@@ -393,16 +466,17 @@ struct LanczosSetup {
 /// and Rayleigh–Ritz.
 fn krylov_solve(
     pencil: &Pencil<'_>,
-    factor: &Factor,
+    factor_slot: &mut Option<Factor>,
     setup: &LanczosSetup,
     search: &Search,
     report: &mut SparseSolveReport,
 ) -> Result<KrylovOutcome, SolveError> {
-    let op = PencilOperator {
-        pencil,
-        factor,
-        workspace: RefCell::new(SolveWorkspace::default()),
+    let Some(factor) = factor_slot.as_ref() else {
+        return Err(SolveError::NotConverged(
+            "internal: no factorization for the Krylov iteration".into(),
+        ));
     };
+    let op = PencilOperator::new(pencil, factor, setup.threads);
     let t = Instant::now();
     let mut lanczos = match BlockLanczos::new(&op, setup.block, setup.basis, START_SEED) {
         Ok(l) => l,
@@ -430,35 +504,21 @@ fn krylov_solve(
     if !fences.in_gaps && setup.more_pairs_possible {
         return Ok(KrylovOutcome::NoGap);
     }
-
-    std::thread::scope(|scope| {
-        let sturm_thread = setup.overlap_sturm.then(|| {
-            scope.spawn(|| {
-                let t = Instant::now();
-                (sturm_counts(pencil, &fences), t.elapsed())
-            })
-        });
-        let candidates = match converge(&mut lanczos, &op, setup, search, report) {
-            Ok(c) => c,
-            Err(e @ SolveError::NotConverged(_)) => {
-                if let Some(handle) = sturm_thread {
-                    let _ = handle.join();
-                }
-                return Ok(KrylovOutcome::Stalled(e));
-            }
-            Err(e) => return Err(e),
-        };
-        let (counts, sturm_time) = match sturm_thread {
-            Some(handle) => handle.join().unwrap_or((None, Duration::ZERO)),
-            None => {
-                let t = Instant::now();
-                (sturm_counts(pencil, &fences), t.elapsed())
-            }
-        };
-        report.sturm += sturm_time;
-        let outcome = judge_sturm(&candidates.lambda, &fences, counts);
-        Ok(KrylovOutcome::Done(candidates, outcome))
-    })
+    let candidates = match converge(&mut lanczos, &op, setup, search, report) {
+        Ok(c) => c,
+        Err(e @ SolveError::NotConverged(_)) => return Ok(KrylovOutcome::Stalled(e)),
+        Err(e) => return Err(e),
+    };
+    // Peak memory: the Sturm factorization runs after the Krylov basis and the factor of
+    // K − σM are freed, so at most one factor is alive at a time (a retry factors again).
+    drop(lanczos);
+    drop(op);
+    *factor_slot = None;
+    let t = Instant::now();
+    let counts = sturm_counts(pencil, &fences);
+    report.sturm += t.elapsed();
+    let outcome = judge_sturm(&candidates.lambda, &fences, counts);
+    Ok(KrylovOutcome::Done(candidates, outcome))
 }
 
 /// Iterates to the requested tolerance: purification `Z = OP Y`, Rayleigh–Ritz, residual
@@ -549,8 +609,7 @@ fn col_norm(x: MatRef<'_, f64>, j: usize) -> f64 {
     x.col(j).iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
-/// `max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖)`, `λ₀ = √ε ‖K‖_F/‖M‖_F`: the relative residual of a rigid-body
-/// mode (`Kφ ≈ 0`) is measured against the smallest eigenvalue double precision resolves.
+/// [`super::residual_denominator`] for column `j` of `Kφ`, `Mφ`.
 fn residual_denominator(
     kphi: MatRef<'_, f64>,
     mphi: MatRef<'_, f64>,
@@ -558,11 +617,7 @@ fn residual_denominator(
     lambda: f64,
     zero_scale: f64,
 ) -> f64 {
-    let kn = col_norm(kphi, j);
-    let mn = col_norm(mphi, j);
-    kn.max(lambda.abs() * mn)
-        .max(zero_scale * mn)
-        .max(f64::MIN_POSITIVE)
+    super::residual_denominator(col_norm(kphi, j), col_norm(mphi, j), lambda, zero_scale)
 }
 
 /// Rayleigh–Ritz on `(K, M)` with the basis `z`: `λ`, `φ = z c` with `φᵀMφ = I`, residuals.
@@ -633,33 +688,22 @@ fn rayleigh_ritz(
     // φ = Z L⁻ᵀ U, and Kφ, Mφ from KZ, MZ without further products with K, M.
     let mut coef = evd.U().to_owned();
     triangular_solve::solve_upper_triangular_in_place(l.transpose(), coef.as_mut(), Par::Seq);
-    let mut phi = Mat::zeros(n, p);
-    let mut kphi = Mat::zeros(n, p);
-    let mut mphi = Mat::zeros(n, p);
-    matmul(
-        phi.as_mut(),
-        Accum::Replace,
-        z.as_ref(),
-        coef.as_ref(),
-        1.0,
-        Par::Seq,
-    );
-    matmul(
-        kphi.as_mut(),
-        Accum::Replace,
-        kz.as_ref(),
-        coef.as_ref(),
-        1.0,
-        Par::Seq,
-    );
-    matmul(
-        mphi.as_mut(),
-        Accum::Replace,
-        mz.as_ref(),
-        coef.as_ref(),
-        1.0,
-        Par::Seq,
-    );
+    // Each input is freed as soon as its combination exists (peak memory: four n × p blocks).
+    let combine = |x: Mat<f64>| {
+        let mut out = Mat::zeros(n, p);
+        matmul(
+            out.as_mut(),
+            Accum::Replace,
+            x.as_ref(),
+            coef.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        out
+    };
+    let phi = combine(z);
+    let kphi = combine(kz);
+    let mphi = combine(mz);
     let residual = (0..p)
         .map(|j| {
             let r = (0..n)

@@ -65,6 +65,8 @@ pub struct Pencil<'a> {
     m_lower: Vec<f64>,
     symbolic: SymbolicCholesky<usize>,
     par: Par,
+    /// Wall time of the ordering and symbolic factorization (part of [`Pencil::new`]).
+    pub symbolic_time: std::time::Duration,
 }
 
 /// Column `j` of a CSC matrix as (row indices, values); honours `col_nnz`.
@@ -283,6 +285,7 @@ impl<'a> Pencil<'a> {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
         };
+        let t_symbolic = std::time::Instant::now();
         let symbolic = factorize_symbolic_cholesky(
             pattern.as_ref(),
             Side::Lower,
@@ -299,6 +302,7 @@ impl<'a> Pencil<'a> {
             m_lower,
             symbolic,
             par,
+            symbolic_time: t_symbolic.elapsed(),
         })
     }
 
@@ -312,14 +316,9 @@ impl<'a> Pencil<'a> {
     }
 
     /// `‖K‖_F / ‖M‖_F`: a scale of the upper spectrum (rad²/s²), used to pick the default shift.
+    /// (1 when either matrix is zero.) Same definition as [`crate::solve::spectrum_scale`].
     pub fn spectral_scale(&self) -> f64 {
-        let frob = |a: SparseColMatRef<'_, usize, f64>| a.val().iter().map(|v| v * v).sum::<f64>();
-        let (kk, mm) = (frob(self.k), frob(self.m));
-        if mm > 0.0 && kk > 0.0 {
-            (kk / mm).sqrt()
-        } else {
-            1.0
-        }
+        super::super::spectrum_scale(self.k, self.m).unwrap_or(1.0)
     }
 
     /// Number of DOFs with a positive mass diagonal: an upper bound on the number of finite
@@ -488,15 +487,17 @@ impl<'a> Pencil<'a> {
         Ok(())
     }
 
-    /// `rhs ← (K − sM)⁻¹ rhs` with a factorization from this pencil.
+    /// `rhs ← (K − sM)⁻¹ rhs` with a factorization from this pencil, on the calling thread
+    /// (callers split the columns across threads; the pencil's parallelism is for the
+    /// factorizations).
     pub fn solve_in_place(&self, factor: &Factor, rhs: MatMut<'_, f64>, ws: &mut SolveWorkspace) {
         match factor {
             Factor::Llt { values } => {
-                let stack = ws.stack(&self.symbolic, rhs.ncols(), self.par);
+                let stack = ws.stack(&self.symbolic, rhs.ncols(), Par::Seq);
                 LltRef::new(&self.symbolic, values).solve_in_place_with_conj(
                     Conj::No,
                     rhs,
-                    self.par,
+                    Par::Seq,
                     stack,
                 );
             }
@@ -506,10 +507,10 @@ impl<'a> Pencil<'a> {
                 perm_fwd,
                 perm_inv,
             } => {
-                let stack = ws.stack(&self.symbolic, rhs.ncols(), self.par);
+                let stack = ws.stack(&self.symbolic, rhs.ncols(), Par::Seq);
                 let perm = PermRef::new_checked(perm_fwd, perm_inv, self.n);
                 IntranodeLbltRef::new(&self.symbolic, values, subdiag, perm)
-                    .solve_in_place_with_conj(Conj::No, rhs, self.par, stack);
+                    .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
             }
         }
     }
