@@ -11,8 +11,8 @@
 //! Run: `cargo bench --bench sparse_eigen` (plain `harness = false` main).
 //! `SPARSE_BENCH_DOFS=5000,20000` overrides the sizes; `SPARSE_BENCH_PLATES=100,130` adds the
 //! real FV16 plate (MITC4, mesh and assembly timed too) at those divisions;
-//! `SPARSE_BENCH_BASELINE_DOFS=0` skips the faer comparison; `SPARSE_BENCH_THREADS=1` runs
-//! sequentially; `SPARSE_BENCH_BLOCK`, `SPARSE_BENCH_BASIS` override the block size and basis;
+//! `SPARSE_BENCH_BASELINE_DOFS=0` skips the faer comparison; `SPARSE_BENCH_THREADS=2` uses
+//! two threads; `SPARSE_BENCH_BLOCK`, `SPARSE_BENCH_BASIS` override the block size and basis;
 //! `SPARSE_BENCH_CROSSOVER=4,6,8` times dense against sparse on the plate at those divisions.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
@@ -177,7 +177,7 @@ fn main() {
     );
     let plates = env_list("SPARSE_BENCH_PLATES", &[]);
     let baseline_dofs = env_list("SPARSE_BENCH_BASELINE_DOFS", &[20_000]);
-    let threads = env_list("SPARSE_BENCH_THREADS", &[2])[0];
+    let threads = env_list("SPARSE_BENCH_THREADS", &[1])[0];
     let block = env_list("SPARSE_BENCH_BLOCK", &[]).first().copied();
     let basis = env_list("SPARSE_BENCH_BASIS", &[]).first().copied();
     let settings = SparseSolverSettings {

@@ -79,7 +79,7 @@ pub struct SparseSolverSettings {
     pub max_basis: Option<usize>,
     /// Restarts allowed per convergence attempt.
     pub max_restarts: usize,
-    /// Threads (`None`-free default: rayon's pool size, at most 2): with 2 or more, the
+    /// Threads (default 1, see [`Default`]): with 2 or more, the
     /// factorizations use faer's parallel dense kernels inside supernodes and each block solve
     /// splits its right-hand sides across threads. The Sturm-count factorization runs after
     /// the iteration, once the Krylov basis and the first factor are freed (peak memory: one
@@ -93,9 +93,11 @@ impl Default for SparseSolverSettings {
             block_size: None,
             max_basis: None,
             max_restarts: 50,
-            // rayon's pool size honours RAYON_NUM_THREADS, so one variable sets every thread
-            // count of a run (benches/calculix_plate.sh sets it equal to OMP_NUM_THREADS).
-            threads: rayon::current_num_threads().clamp(1, 2),
+            // Measured (benches/sparse_eigen.rs, FV16 plate 130×130, 102k DOF, this 2-core
+            // machine under the other engineers' builds): 1 thread 2.0–2.2 s, 2 threads
+            // 2.6–5.0 s — the block solves are bound by streaming the factor from memory, and a
+            // second thread only competes for it.
+            threads: 1,
         }
     }
 }
@@ -113,7 +115,7 @@ pub struct SparseSolveReport {
     pub iteration: Duration,
     /// Purification, Rayleigh–Ritz and residuals.
     pub refinement: Duration,
-    /// Sturm-count factorizations (overlapped with the iteration when `threads ≥ 2`).
+    /// Sturm-count factorizations (after the iteration).
     pub sturm: Duration,
     /// Nonzeros of one factor (8 bytes each).
     pub factor_nonzeros: usize,

@@ -103,7 +103,11 @@ pub struct BlockLanczos<'o, O: ShiftInvertOperator> {
     block: usize,
     max_dim: usize,
     v: Mat<f64>,
-    mv: Mat<f64>,
+    /// `M` times the block being orthonormalised (basis columns `at..at + block`). The basis'
+    /// own M-products are not stored: `⟨v_i, w⟩_M = v_iᵀ (M w)` needs only the block's, which
+    /// halves the iteration's memory for one extra product with `M` per pass.
+    mw: Mat<f64>,
+    at: usize,
     h: Mat<f64>,
     /// Columns in the Krylov relation; the block `v[:, k..k + block]` is the next to expand.
     k: usize,
@@ -131,7 +135,8 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
             block,
             max_dim,
             v: Mat::zeros(n, max_dim + block),
-            mv: Mat::zeros(n, max_dim + block),
+            mw: Mat::zeros(n, block),
+            at: 0,
             h: Mat::zeros(max_dim + block, max_dim),
             k: 0,
             local_start: 0,
@@ -154,10 +159,7 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
         op.mass(x.as_ref(), this.v.as_mut().subcols_mut(0, block));
         op.solve_in_place(this.v.as_mut().subcols_mut(0, block));
         this.stats.solved_vectors += block;
-        op.mass(
-            this.v.as_ref().subcols(0, block),
-            this.mv.as_mut().subcols_mut(0, block),
-        );
+        op.mass(this.v.as_ref().subcols(0, block), this.mw.as_mut());
         let mut r = Mat::zeros(block, block);
         this.orthonormalize_block(0, &[], r.as_mut(), Mat::zeros(0, block).as_mut())?;
         Ok(this)
@@ -194,7 +196,7 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
                 g.as_mut(),
                 Accum::Replace,
                 self.v.as_ref().subcols(at, b).transpose(),
-                self.mv.as_ref().subcols(at, b),
+                self.mw.as_ref(),
                 1.0,
                 Par::Seq,
             );
@@ -220,10 +222,13 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
                 return false;
             }
             // W ← W L⁻ᵀ, i.e. (W L⁻ᵀ)ᵀ = L⁻¹ Wᵀ; same for M W.
-            for basis in [&mut self.v, &mut self.mv] {
+            for block in [
+                self.v.as_mut().subcols_mut(at, b),
+                self.mw.as_mut().subcols_mut(0, b),
+            ] {
                 faer::linalg::triangular_solve::solve_lower_triangular_in_place(
                     l,
-                    basis.as_mut().subcols_mut(at, b).transpose_mut(),
+                    block.transpose_mut(),
                     Par::Seq,
                 );
             }
@@ -259,19 +264,19 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
             for _pass in 0..2 {
                 for i in 0..j {
                     let ci = at + i;
-                    let coef = dot(self.mv.col_as_slice(ci), self.v.col_as_slice(cj));
+                    let coef = dot(self.mw.col_as_slice(i), self.v.col_as_slice(cj));
                     axpy_col(&mut self.v, cj, ci, -coef);
-                    axpy_col(&mut self.mv, cj, ci, -coef);
+                    axpy_col(&mut self.mw, j, i, -coef);
                     r[(i, j)] += coef;
                     projected += coef * coef;
                 }
             }
-            let nrm2 = dot(self.v.col_as_slice(cj), self.mv.col_as_slice(cj)).max(0.0);
+            let nrm2 = dot(self.v.col_as_slice(cj), self.mw.col_as_slice(j)).max(0.0);
             let total = projected + nrm2;
             if total > 0.0 && nrm2.sqrt() > 1e-3 * total.sqrt() {
                 let nrm = nrm2.sqrt();
                 scale_col(&mut self.v, cj, 1.0 / nrm);
-                scale_col(&mut self.mv, cj, 1.0 / nrm);
+                scale_col(&mut self.mw, j, 1.0 / nrm);
                 r[(j, j)] = nrm;
                 continue;
             }
@@ -285,11 +290,11 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
                     basis_coef[(i, j)] += e;
                 }
             }
-            let nrm2 = dot(self.v.col_as_slice(cj), self.mv.col_as_slice(cj)).max(0.0);
+            let nrm2 = dot(self.v.col_as_slice(cj), self.mw.col_as_slice(j)).max(0.0);
             if total > 0.0 && nrm2.sqrt() > DEFLATION_RATIO * total.sqrt() {
                 let nrm = nrm2.sqrt();
                 scale_col(&mut self.v, cj, 1.0 / nrm);
-                scale_col(&mut self.mv, cj, 1.0 / nrm);
+                scale_col(&mut self.mw, j, 1.0 / nrm);
                 r[(j, j)] = nrm;
             } else {
                 // The direction is already in the basis: drop it (R_jj = 0) and continue the
@@ -300,27 +305,29 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
         Ok(())
     }
 
+    /// `M v_c` into the block's mass column (`c` lies in the block `at..at + block`).
     fn refresh_mass_col(&mut self, c: usize) {
         self.op.mass(
             self.v.as_ref().subcols(c, 1),
-            self.mv.as_mut().subcols_mut(c, 1),
+            self.mw.as_mut().subcols_mut(c - self.at, 1),
         );
     }
 
-    /// Two classical Gram–Schmidt passes of column `c` against columns `0..upto`; returns the
-    /// accumulated coefficients. `M·v_c` is updated alongside.
+    /// Two classical Gram–Schmidt passes of column `c` (in the block) against columns
+    /// `0..upto`; returns the accumulated coefficients. `M·v_c` is recomputed after each pass.
     fn reorthogonalize_col(&mut self, c: usize, upto: usize) -> Vec<f64> {
         let mut total = vec![0.0; upto];
         if upto == 0 {
             return total;
         }
+        let mc = c - self.at;
         for _pass in 0..2 {
             let mut coef = Mat::<f64>::zeros(upto, 1);
             matmul(
                 coef.as_mut(),
                 Accum::Replace,
-                self.mv.as_ref().subcols(0, upto).transpose(),
-                self.v.as_ref().subcols(c, 1),
+                self.v.as_ref().subcols(0, upto).transpose(),
+                self.mw.as_ref().subcols(mc, 1),
                 1.0,
                 Par::Seq,
             );
@@ -333,15 +340,7 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
                 -1.0,
                 Par::Seq,
             );
-            let (mbasis, mut mtarget) = self.mv.as_mut().split_at_col_mut(c);
-            matmul(
-                mtarget.rb_mut().subcols_mut(0, 1),
-                Accum::Add,
-                mbasis.rb().subcols(0, upto),
-                coef.as_ref(),
-                -1.0,
-                Par::Seq,
-            );
+            self.refresh_mass_col(c);
             for (t, cf) in total.iter_mut().zip(coef.col_as_slice(0)) {
                 *t += cf;
             }
@@ -363,11 +362,11 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
         self.stats.solved_vectors += 1;
         self.v.as_mut().subcols_mut(c, 1).copy_from(&y);
         self.refresh_mass_col(c);
-        let before = dot(self.v.col_as_slice(c), self.mv.col_as_slice(c)).max(0.0);
+        let mc = c - self.at;
+        let before = dot(self.v.col_as_slice(c), self.mw.col_as_slice(mc)).max(0.0);
         self.reorthogonalize_col(c, c);
-        self.refresh_mass_col(c);
         self.reorthogonalize_col(c, c);
-        let after = dot(self.v.col_as_slice(c), self.mv.col_as_slice(c)).max(0.0);
+        let after = dot(self.v.col_as_slice(c), self.mw.col_as_slice(mc)).max(0.0);
         if !above(after, 1e-16 * before) || before == 0.0 {
             return Err(SolveError::NotConverged(format!(
                 "the Krylov basis spans the whole range of (K − σM)⁻¹M after {c} vectors \
@@ -376,7 +375,7 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
         }
         let nrm = after.sqrt();
         scale_col(&mut self.v, c, 1.0 / nrm);
-        scale_col(&mut self.mv, c, 1.0 / nrm);
+        scale_col(&mut self.mw, mc, 1.0 / nrm);
         Ok(())
     }
 
@@ -388,29 +387,34 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
         let t = Instant::now();
         {
             let (left, mut right) = self.v.as_mut().split_at_col_mut(kb);
-            let _ = left;
-            right
-                .rb_mut()
-                .subcols_mut(0, b)
-                .copy_from(self.mv.as_ref().subcols(k, b));
-            self.op.solve_in_place(right.subcols_mut(0, b));
+            self.op
+                .mass(left.rb().subcols(k, b), right.rb_mut().subcols_mut(0, b));
         }
+        self.stats.mass_time += t.elapsed();
+        let t = Instant::now();
+        self.op.solve_in_place(self.v.as_mut().subcols_mut(kb, b));
         self.stats.solved_vectors += b;
         self.stats.block_steps += 1;
         self.stats.solve_time += t.elapsed();
-        let t = Instant::now();
+        self.at = kb;
         // Classical Gram–Schmidt as matrix products: first against the columns the
         // recurrence couples to (the previous and current blocks; everything right after a
         // restart), then once more against the whole basis 0..kb to keep it orthogonal.
+        // Coefficients `Vᵀ (M W)`, with M W recomputed for each pass and once more after.
         let mut hcol = Mat::<f64>::zeros(kb, b);
         for from in [self.local_start, 0] {
+            let t = Instant::now();
+            self.op
+                .mass(self.v.as_ref().subcols(kb, b), self.mw.as_mut());
+            self.stats.mass_time += t.elapsed();
+            let t = Instant::now();
             let width = kb - from;
-            let mut t = Mat::<f64>::zeros(width, b);
+            let mut coef = Mat::<f64>::zeros(width, b);
             matmul(
-                t.as_mut(),
+                coef.as_mut(),
                 Accum::Replace,
-                self.mv.as_ref().subcols(from, width).transpose(),
-                self.v.as_ref().subcols(kb, b),
+                self.v.as_ref().subcols(from, width).transpose(),
+                self.mw.as_ref(),
                 1.0,
                 Par::Seq,
             );
@@ -419,21 +423,19 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
                 target.rb_mut().subcols_mut(0, b),
                 Accum::Add,
                 basis.rb().subcols(from, width),
-                t.as_ref(),
+                coef.as_ref(),
                 -1.0,
                 Par::Seq,
             );
             let mut rows = hcol.as_mut().submatrix_mut(from, 0, width, b);
-            rows += &t;
+            rows += &coef;
+            self.stats.orthogonalization_time += t.elapsed();
         }
         self.local_start = k;
-        self.stats.orthogonalization_time += t.elapsed();
         // M W, then orthonormalisation inside the block.
         let t = Instant::now();
-        self.op.mass(
-            self.v.as_ref().subcols(kb, b),
-            self.mv.as_mut().subcols_mut(kb, b),
-        );
+        self.op
+            .mass(self.v.as_ref().subcols(kb, b), self.mw.as_mut());
         self.stats.mass_time += t.elapsed();
         let t = Instant::now();
         let prior: Vec<f64> = (0..b)
@@ -571,23 +573,20 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
         // Active columns lk..k times the chosen active Ritz vectors.
         let sel = Mat::from_fn(ka, cols.len(), |i, j| self.s[(lk + i, cols[j])]);
         let mut tmp = Mat::zeros(n, cols.len());
-        for basis in [&mut self.v, &mut self.mv] {
-            matmul(
-                tmp.as_mut(),
-                Accum::Replace,
-                basis.as_ref().subcols(lk, ka),
-                sel.as_ref(),
-                1.0,
-                Par::Seq,
-            );
-            basis.as_mut().subcols_mut(lk, cols.len()).copy_from(&tmp);
-        }
+        matmul(
+            tmp.as_mut(),
+            Accum::Replace,
+            self.v.as_ref().subcols(lk, ka),
+            sel.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        self.v.as_mut().subcols_mut(lk, cols.len()).copy_from(&tmp);
+        drop(tmp);
         // Residual block k..k+b moves to kept..kept+b (kept < k, ascending copy is safe).
         for j in 0..b {
-            for basis in [&mut self.v, &mut self.mv] {
-                let col = basis.col_as_slice(k + j).to_vec();
-                basis.col_as_slice_mut(kept + j).copy_from_slice(&col);
-            }
+            let col = self.v.col_as_slice(k + j).to_vec();
+            self.v.col_as_slice_mut(kept + j).copy_from_slice(&col);
         }
         // H = [diag(θ); R S_last] on the kept active columns; locked ones decouple.
         let r = self.h.as_ref().submatrix(k, k - b, b, b).to_owned();
@@ -672,15 +671,17 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
         let (n, k) = (self.n, self.k);
         let count = count.min(self.order.len());
         let sel = Mat::from_fn(k, count, |i, j| self.s[(i, self.order[j])]);
-        let mut mass_vectors = Mat::zeros(n, count);
+        let mut y = Mat::zeros(n, count);
         matmul(
-            mass_vectors.as_mut(),
+            y.as_mut(),
             Accum::Replace,
-            self.mv.as_ref().subcols(0, k),
+            self.v.as_ref().subcols(0, k),
             sel.as_ref(),
             1.0,
             Par::Seq,
         );
+        let mut mass_vectors = Mat::zeros(n, count);
+        self.op.mass(y.as_ref(), mass_vectors.as_mut());
         RitzPairs { mass_vectors }
     }
 
