@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
 # flapmodal against CalculiX 2.20 on the cantilevered plate (10 m × 10 m × 0.05 m steel, edge
-# x = 0 clamped; references.md), N × N shells, first 10 modes, 2 threads each:
-#   flapmodal: RAYON_NUM_THREADS=2 flapmodal analyze plate.json --modes 10 --json --solver sparse
-#   ccx:       OMP_NUM_THREADS=2 ccx -i plate   (on the deck from `flapmodal export --inp`)
+# x = 0 clamped; references.md), N × N shells, first 10 modes, the same thread allowance each
+# (--threads, default 2):
+#   flapmodal: RAYON_NUM_THREADS=T flapmodal analyze plate.json --modes 10 --json --solver sparse
+#   ccx:       OMP_NUM_THREADS=T ccx -i plate   (on the deck from `flapmodal export --inp`)
+# (flapmodal's sparse eigen solver itself runs on one thread by default: a second one was
+# measured slower on this machine, see src/solve/sparse.rs.)
 # Wall time and peak memory (maximum resident set) of each run come from GNU time (/usr/bin/time
 # -v; Debian package `time`). Prints one table — DOF, flapmodal s, flapmodal MB, ccx s, ccx MB,
-# time ratio, memory ratio (flapmodal / ccx), max |Δf| % over the 10 modes — and the growth
+# time ratio, memory ratio (flapmodal / ccx), max |Δf| % over the 10 modes, and the max
+# deviation of each code's first six modes from the converged thin-plate row of references.md
+# (0.4179, 1.0242, 2.5627, 3.2749, 3.7271, 6.5241 Hz) — and the growth
 # exponents of wall time against DOF (least-squares slope of log t on log n). CPU seconds (user +
 # system) are printed too: on a shared machine they are steadier than wall time.
 #
@@ -15,7 +20,8 @@
 # coarse meshes: Δf shrinks with N (a few percent at N = 28 in the higher modes).
 #
 # Usage: benches/calculix_plate.sh [--sizes "28 57 99 158 223"] [--timeout SECONDS]
-#                                  [--solver sparse|dense|auto] [--skip-flapmodal] [--skip-ccx]
+#                                  [--solver sparse|dense|auto] [--threads T]
+#                                  [--skip-flapmodal] [--skip-ccx]
 # Needs ccx (apt-get install -y calculix-ccx), GNU time (apt-get install -y time) and python3.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -23,6 +29,7 @@ target="${CARGO_TARGET_DIR:-$root/target}"
 sizes="28 57 99 158 223"
 timeout_s=900
 solver=sparse
+threads=2
 run_flapmodal=1
 run_ccx=1
 while [ $# -gt 0 ]; do
@@ -30,6 +37,7 @@ while [ $# -gt 0 ]; do
         --sizes) sizes="$2"; shift 2 ;;
         --timeout) timeout_s="$2"; shift 2 ;;
         --solver) solver="$2"; shift 2 ;;
+        --threads) threads="$2"; shift 2 ;;
         --skip-flapmodal) run_flapmodal=0; shift ;;
         --skip-ccx) run_ccx=0; shift ;;
         *) echo "unknown option $1" >&2; exit 2 ;;
@@ -65,7 +73,7 @@ EOF
     if [ "$run_flapmodal" = 1 ]; then
         echo "N = $n: flapmodal ($solver) ..." >&2
         rm -f "$dir/flapmodal.json"
-        if ! RAYON_NUM_THREADS=2 timeout "$timeout_s" /usr/bin/time -v -o "$dir/flapmodal.time" \
+        if ! RAYON_NUM_THREADS="$threads" timeout "$timeout_s" /usr/bin/time -v -o "$dir/flapmodal.time" \
             "$bin" analyze "$dir/plate.json" --modes 10 --json --solver "$solver" \
             --out "$dir/reports" > "$dir/flapmodal.json" 2> "$dir/flapmodal.err"; then
             echo "  flapmodal failed or timed out: $(tail -n 1 "$dir/flapmodal.err")" >&2
@@ -75,7 +83,7 @@ EOF
     if [ "$run_ccx" = 1 ]; then
         echo "N = $n: ccx ..." >&2
         rm -f "$dir/plate.dat"
-        if ! (cd "$dir" && OMP_NUM_THREADS=2 timeout "$timeout_s" /usr/bin/time -v -o ccx.time \
+        if ! (cd "$dir" && OMP_NUM_THREADS="$threads" timeout "$timeout_s" /usr/bin/time -v -o ccx.time \
             ccx -i plate > ccx.log 2>&1); then
             echo "  ccx failed or timed out (see $dir/ccx.log)" >&2
             rm -f "$dir/plate.dat"
@@ -83,10 +91,20 @@ EOF
     fi
 done
 
-python3 - "$work" $sizes <<'EOF'
+load="$(uptime | sed 's/.*load average: //')"
+python3 - "$work" "$threads" "$load" $sizes <<'EOF'
 import json, math, os, re, sys
 
-work, sizes = sys.argv[1], [int(s) for s in sys.argv[2:]]
+work, threads, load = sys.argv[1], sys.argv[2], sys.argv[3]
+sizes = [int(s) for s in sys.argv[4:]]
+# Converged thin-plate frequencies of the first six modes (references.md, NAFEMS FV16 row).
+converged = [0.4179, 1.0242, 2.5627, 3.2749, 3.7271, 6.5241]
+
+def off_converged(freqs):
+    if not freqs:
+        return None
+    k = min(len(freqs), len(converged))
+    return max(100.0 * abs(freqs[i] - converged[i]) / converged[i] for i in range(k))
 
 def gnu_time(path):
     """(wall s, peak MB, CPU s) from `/usr/bin/time -v`, or None."""
@@ -133,9 +151,11 @@ def fmt(x, spec):
 
 rows, fm_fit, ccx_fit = [], [], []
 print()
-print("cantilevered plate, first 10 modes, 2 threads; ratios are flapmodal / ccx")
+print(f"cantilevered plate, first 10 modes, {threads} threads each; ratios are flapmodal / ccx;"
+      f" load average at the end {load}")
 print(f"{'N':>4} {'DOF':>8} {'flapmodal s':>12} {'flapmodal MB':>13} {'ccx s':>9} {'ccx MB':>9}"
-      f" {'time ratio':>11} {'mem ratio':>10} {'max|df| %':>10} {'fm CPU s':>9} {'ccx CPU s':>10}")
+      f" {'time ratio':>11} {'mem ratio':>10} {'max|df| %':>10} {'fm vs conv %':>13}"
+      f" {'ccx vs conv %':>14} {'fm CPU s':>9} {'ccx CPU s':>10}")
 for n in sizes:
     d = os.path.join(work, f"n{n}")
     dof = 6 * (n + 1) ** 2 - 6 * (n + 1)
@@ -156,7 +176,8 @@ for n in sizes:
     if cs:
         ccx_fit.append((math.log(dof), math.log(cs)))
     print(f"{n:>4} {dof:>8} {fmt(fs, '12.2f')} {fmt(fmb, '13.0f')} {fmt(cs, '9.2f')} {fmt(cmb, '9.0f')}"
-          f" {fmt(tr, '11.2f')} {fmt(mr, '10.2f')} {fmt(df, '10.3f')} {fmt(fcpu, '9.1f')} {fmt(ccpu, '10.1f')}")
+          f" {fmt(tr, '11.3f')} {fmt(mr, '10.2f')} {fmt(df, '10.3f')} {fmt(off_converged(fm_f), '13.3f')}"
+          f" {fmt(off_converged(cx_f), '14.3f')} {fmt(fcpu, '9.1f')} {fmt(ccpu, '10.1f')}")
 
 def slope(points):
     if len(points) < 2:

@@ -34,9 +34,10 @@
 //!    eigenvalues below `λ̂` (Sylvester; Bathe, *Finite Element Procedures*, 2nd ed., §11.4.3);
 //!    massless DOFs stay on the positive side. Fences `λ̂` sit in the first clear gap above the
 //!    highest and below the lowest returned eigenvalue (the lower one is `σ` itself when
-//!    `K − σM` is definite), placed from Ritz values converged to 10⁻⁴ so the count
-//!    factorization runs on a second thread while the iteration finishes; the count must
-//!    equal the converged eigenvalues between the fences. A count above it (a skipped mode)
+//!    `K − σM` is definite), placed from Ritz values converged to 10⁻⁴ (a cluster at the edge
+//!    is found before the tight iteration); the count must equal the converged eigenvalues
+//!    between the fences. The count factorization runs after the Krylov basis and the factor
+//!    of `K − σM` are freed: one factor in memory at a time. A count above it (a skipped mode)
 //!    repeats the solve with a larger block; a cluster running past the converged pairs
 //!    converges more pairs first.
 
