@@ -353,7 +353,8 @@ fn absurd_sizes_are_refused_up_front_with_the_reason() {
     v["shells"][0]["elements"] = json!([u64::MAX, u64::MAX]);
     cases.push(("divisions-max.json", v, vec!["shells[0].elements"]));
     let mut v = actuator.clone();
-    v["actuator"]["wing"]["elements"] = json!([999_999, 1_000_000]);
+    // Divisible by the shipped 8 battens, so the size limit is what refuses it.
+    v["actuator"]["wing"]["elements"] = json!([1_000_000, 1_000_000]);
     cases.push(("wing.json", v, vec!["elements"]));
     let mut v = actuator.clone();
     v["actuator"]["links"]["crank"]["elements"] = json!(1_000_000_000u64);
@@ -445,7 +446,6 @@ fn absurd_sizes_are_refused_up_front_with_the_reason() {
 // ---------------------------------------------------------------------------------------------
 
 #[test]
-#[ignore = "known bug (issue 6): the dense solver returns f1 3 % high and marks it converged; see README"]
 fn stiffness_ratio_of_1e12_between_parts_gives_the_closed_form() {
     // A 0.2 m "rigid" root beam (E × 1e12) clamped at x = 0, carrying a 1 m steel cantilever.
     // Clamped and 1e12 times stiffer, the root does not move in the low modes, so the soft
