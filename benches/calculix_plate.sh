@@ -149,7 +149,7 @@ def fmt(x, spec):
     width = int(re.match(r"\d*", spec).group(0) or 0)
     return "n/a".rjust(width)
 
-rows, fm_fit, ccx_fit = [], [], []
+rows, fm_fit, ccx_fit, fm_cpu, ccx_cpu = [], [], [], [], []
 print()
 print(f"cantilevered plate, first 10 modes, {threads} threads each; ratios are flapmodal / ccx;"
       f" load average at the end {load}")
@@ -175,6 +175,10 @@ for n in sizes:
         fm_fit.append((math.log(dof), math.log(fs)))
     if cs:
         ccx_fit.append((math.log(dof), math.log(cs)))
+    if fcpu:
+        fm_cpu.append((math.log(dof), math.log(fcpu)))
+    if ccpu:
+        ccx_cpu.append((math.log(dof), math.log(ccpu)))
     print(f"{n:>4} {dof:>8} {fmt(fs, '12.2f')} {fmt(fmb, '13.0f')} {fmt(cs, '9.2f')} {fmt(cmb, '9.0f')}"
           f" {fmt(tr, '11.3f')} {fmt(mr, '10.2f')} {fmt(df, '10.3f')} {fmt(off_converged(fm_f), '13.3f')}"
           f" {fmt(off_converged(cx_f), '14.3f')} {fmt(fcpu, '9.1f')} {fmt(ccpu, '10.1f')}")
@@ -191,4 +195,10 @@ def slope(points):
 print()
 print(f"growth exponent of wall time vs DOF (t ~ n^p): flapmodal p = {fmt(slope(fm_fit), '.2f')}"
       f" ({len(fm_fit)} sizes), ccx p = {fmt(slope(ccx_fit), '.2f')} ({len(ccx_fit)} sizes)")
+# The smallest mesh is dominated by fixed start-up cost (process, figures): the exponents over
+# the meshes of 20k DOF and more, of wall and of CPU time, describe the asymptotic growth.
+big = lambda pts: [p for p in pts if p[0] >= math.log(15000)]
+print(f"  from 20k DOF up: flapmodal wall p = {fmt(slope(big(fm_fit)), '.2f')},"
+      f" CPU p = {fmt(slope(big(fm_cpu)), '.2f')}; ccx wall p = {fmt(slope(big(ccx_fit)), '.2f')},"
+      f" CPU p = {fmt(slope(big(ccx_cpu)), '.2f')}")
 EOF

@@ -103,7 +103,8 @@ pub struct BlockLanczos<'o, O: ShiftInvertOperator> {
     block: usize,
     max_dim: usize,
     v: Mat<f64>,
-    /// `M` times the block being orthonormalised (basis columns `at..at + block`). The basis'
+    /// `M` times the block being (or last) orthonormalised, basis columns `at..at + block`:
+    /// also the right-hand side `M V_cur` of the next expansion. The basis'
     /// own M-products are not stored: `⟨v_i, w⟩_M = v_iᵀ (M w)` needs only the block's, which
     /// halves the iteration's memory for one extra product with `M` per pass.
     mw: Mat<f64>,
@@ -383,14 +384,18 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
     fn expand(&mut self) -> Result<(), SolveError> {
         let (b, k) = (self.block, self.k);
         let kb = k + b;
-        // W = (K − σM)⁻¹ (M V_cur), written straight into the next block's columns.
-        let t = Instant::now();
-        {
+        // W = (K − σM)⁻¹ (M V_cur), written straight into the next block's columns. `mw`
+        // still holds M V_cur: V_cur is the block orthonormalised last (`at == k`, kept so by
+        // the restart), and its orthonormalisation updated `mw` alongside.
+        if self.at == k {
+            self.v.as_mut().subcols_mut(kb, b).copy_from(&self.mw);
+        } else {
+            let t = Instant::now();
             let (left, mut right) = self.v.as_mut().split_at_col_mut(kb);
             self.op
                 .mass(left.rb().subcols(k, b), right.rb_mut().subcols_mut(0, b));
+            self.stats.mass_time += t.elapsed();
         }
-        self.stats.mass_time += t.elapsed();
         let t = Instant::now();
         self.op.solve_in_place(self.v.as_mut().subcols_mut(kb, b));
         self.stats.solved_vectors += b;
@@ -617,6 +622,8 @@ impl<'o, O: ShiftInvertOperator> BlockLanczos<'o, O> {
             .copy_from(coupling.as_ref().subcols(newly.len(), active_cols));
         self.locked = new_lk;
         self.k = kept;
+        // The residual block (now at `kept`) is the block whose M-product `mw` holds.
+        self.at = kept;
         self.local_start = 0;
         self.stats.restarts += 1;
         self.stats.projection_time += t.elapsed();
