@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use common::{euler_bernoulli_hz, rel, run_dense, Builder, STEEL_E, STEEL_RHO};
 use flapmodal::design::Design;
 use flapmodal::modal::{self, AnalysisOptions, ModeKind};
+use flapmodal::solve::SolverChoice;
 use serde_json::{json, Value};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -461,7 +462,15 @@ fn stiffness_ratio_of_1e12_between_parts_gives_the_closed_form() {
     b.beam_of(p0, p1, "bar", "rigid", 4, Some([0.0, 0.0, 1.0]));
     b.beam_of(p1, p2, "bar", "steel", 40, Some([0.0, 0.0, 1.0]));
     b.support_point(p0, &["ux", "uy", "uz", "rx", "ry", "rz"]);
-    let a = run_dense(&b, 4);
+    // The dense path factors K unshifted; the automatic choice (264 DOFs, sparse) cannot
+    // separate the low modes with its negative shift and falls back to it.
+    let dense = common::run(&b, 4, SolverChoice::Dense);
+    let auto = common::run(&b, 4, SolverChoice::Auto);
+    assert_eq!(auto.result.solver, "dense");
+    for (x, y) in dense.result.modes.iter().zip(&auto.result.modes) {
+        assert_eq!(x.frequency_hz, y.frequency_hz);
+    }
+    let a = dense;
     let area = w * h;
     let weak = w * h.powi(3) / 12.0; // bending along z (height)
     let strong = h * w.powi(3) / 12.0;
@@ -484,6 +493,25 @@ fn stiffness_ratio_of_1e12_between_parts_gives_the_closed_form() {
         assert!(rel(m.frequency_hz, f) < 2.5e-3, "{} vs {f}", m.frequency_hz);
         assert!(m.converged, "mode {} not converged", m.mode);
     }
+}
+
+/// Fuzz reproducer (fuzz/regressions/crash-686141e4…, `analyze_small`): a free beam with
+/// E = 1.9e219 Pa squared its stiffness entries past double range, and the solver reported a
+/// −3.4e204 eigenvalue with a NaN residual. Such a modulus is refused with the key.
+#[test]
+fn an_overflowing_youngs_modulus_is_refused_with_the_key() {
+    let mut b = Builder::new("fuzz");
+    b.material("m0", 1.890_639_806_611_471_2e219, 0.3, 7850.0);
+    b.rectangle("s0", 0.01, 0.02);
+    let p0 = b.point([0.0, 0.01, 0.02]);
+    let p1 = b.point([0.01, 0.0, 0.03]);
+    b.beam_of(p0, p1, "s0", "m0", 4, None);
+    let err = b.design().unwrap_err().to_string();
+    assert!(
+        err.contains("fuzz.json") && err.contains("materials.m0.youngs_modulus"),
+        "{err}"
+    );
+    assert!(err.contains("overflow"), "{err}");
 }
 
 #[test]

@@ -6,6 +6,11 @@ use super::{Damping, Design, Joint, NodeSelector, SectionSpec};
 use crate::error::Error;
 use crate::material::Isotropic;
 
+/// Largest Young's modulus (Pa) or density (kg/m³) accepted. Real materials stop near 1e12 Pa
+/// and 2.3e4 kg/m³; 1e30 still admits a part 10¹⁸ times stiffer than steel, while the norms of
+/// K and M (sums of squared entries) stay far inside double range.
+pub const MAX_MATERIAL_CONSTANT: f64 = 1e30;
+
 /// Largest number of elements a design may ask for. A 300k-DOF shell model has 50k elements;
 /// this leaves room for large sparse runs while refusing absurd requests before any allocation.
 pub const MAX_ELEMENTS: usize = 2_000_000;
@@ -80,6 +85,16 @@ impl Checker<'_> {
     fn material(&self, path: &str, m: &Isotropic) -> Result<(), Error> {
         self.positive(&format!("{path}.youngs_modulus"), m.youngs_modulus)?;
         self.positive(&format!("{path}.density"), m.density)?;
+        for (key, value) in [("youngs_modulus", m.youngs_modulus), ("density", m.density)] {
+            if value > MAX_MATERIAL_CONSTANT {
+                return Err(self.err(
+                    format!("{path}.{key}"),
+                    format!(
+                        "{value:e} is beyond {MAX_MATERIAL_CONSTANT:e} (SI): the squared matrix entries would overflow double precision; model a rigid part with rigid_links"
+                    ),
+                ));
+            }
+        }
         let nu = m.poisson_ratio;
         if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
             return Err(self.err(

@@ -362,9 +362,24 @@ pub fn solve(
         SolverChoice::Auto => SolverChoice::Sparse,
         c => c,
     };
-    let solution = match chosen {
-        SolverChoice::Dense => dense::solve_dense(kf, mf, options)?,
-        _ => sparse::solve_sparse(kf, mf, options)?,
-    };
-    Ok((solution, chosen))
+    match chosen {
+        SolverChoice::Dense => Ok((dense::solve_dense(kf, mf, options)?, chosen)),
+        _ => match sparse::solve_sparse(kf, mf, options) {
+            Ok(solution) => Ok((solution, chosen)),
+            // The automatic choice falls back to the dense reduction where that is affordable:
+            // it factors a positive definite K unshifted, which resolves the low modes of
+            // models the sparse path's negative shift cannot (parts 10¹² times stiffer than
+            // the rest). A forced `--solver sparse` reports the failure instead.
+            Err(SolveError::NotConverged(_))
+                if choice == SolverChoice::Auto && k.rows() <= DENSE_FALLBACK_MAX_DOFS =>
+            {
+                Ok((dense::solve_dense(kf, mf, options)?, SolverChoice::Dense))
+            }
+            Err(e) => Err(e),
+        },
+    }
 }
+
+/// Largest model the automatic choice hands to the dense solver when the sparse one does not
+/// converge (O(n³): a few seconds at this size).
+pub const DENSE_FALLBACK_MAX_DOFS: usize = 2500;
