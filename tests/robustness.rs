@@ -514,6 +514,27 @@ fn an_overflowing_youngs_modulus_is_refused_with_the_key() {
     assert!(err.contains("overflow"), "{err}");
 }
 
+/// Fuzz reproducer (`analyze_small`, session 2): a damping anchor at 1.15e248 Hz made
+/// ω² overflow and α NaN in the report. Refused at `damping.ratios`.
+#[test]
+fn a_damping_anchor_that_overflows_the_coefficients_is_refused() {
+    let mut b = Builder::new("fuzz");
+    b.rectangle("s0", 0.01, 0.02);
+    let p0 = b.point([0.0, 0.0, 0.0]);
+    let p1 = b.point([1.0, 0.0, 0.0]);
+    b.beam(p0, p1, "s0", 4, None);
+    b.damping(json!({"ratios": [
+        {"frequency_hz": 100.0, "ratio": 0.02},
+        {"frequency_hz": 1.149_422_139_160_992_7e248, "ratio": 0.05}
+    ]}));
+    let err = b.design().unwrap_err().to_string();
+    assert!(
+        err.contains("fuzz.json") && err.contains("damping.ratios"),
+        "{err}"
+    );
+    assert!(err.contains("non-finite"), "{err}");
+}
+
 #[test]
 fn soft_spring_under_a_stiff_body_gives_the_closed_form() {
     // A steel bar 1e12 times stiffer than its support: a 1 m bar (mass ρAL) on grounded

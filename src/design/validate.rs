@@ -455,6 +455,15 @@ impl Design {
                         format!("the two anchor frequencies must differ, found {f0} and {f1}"),
                     ));
                 }
+                let r = crate::modal::rayleigh_coefficients(self.damping.as_ref());
+                if !r.is_some_and(|r| r.alpha.is_finite() && r.beta.is_finite()) {
+                    return Err(c.err(
+                        "damping.ratios",
+                        format!(
+                            "the anchors ({f0} Hz, {f1} Hz) give non-finite Rayleigh coefficients: use frequencies of the modes of interest"
+                        ),
+                    ));
+                }
             }
         }
         if let Some(m) = self.modes {
