@@ -480,11 +480,12 @@ fn agrees_with_the_dense_solver() {
     let dense =
         flapmodal::solve::dense::solve_dense(k.as_ref(), m.as_ref(), &options(8, None)).unwrap();
     assert_close(&sparse.eigenvalues, &dense.eigenvalues, 1e-8);
-    // One default shift and one residual definition (solve/mod.rs) for both paths: the same σ,
-    // and each path's reported residuals equal `solve::residuals` recomputed independently from
-    // K, M and the returned pairs (to the round-off of the residual itself: 1e-12 absolute, a
-    // thousand times below the 1e-8 tolerance).
-    assert_eq!(sparse.shift, dense.shift);
+    // One residual definition (solve/mod.rs) for both paths: each path's reported residuals
+    // equal `solve::residuals` recomputed independently from K, M and the returned pairs (to
+    // the round-off of the residual itself: 1e-12 absolute, a thousand times below the 1e-8
+    // tolerance). The sparse path uses the default shift; the dense one factors this clamped
+    // (positive definite) K unshifted (solve/dense.rs).
+    assert_eq!(dense.shift, 0.0);
     assert_eq!(
         sparse.shift,
         flapmodal::solve::default_shift(k.as_ref(), m.as_ref()).unwrap()

@@ -5,8 +5,10 @@
 //! never returned. Reducing with the stiffness-side factor rather than M's keeps the low modes
 //! accurate to ~1e-8 where M's factor loses digits (faer-notes), and does not need M definite.
 //!
-//! The shift: σ = 0 whenever K itself factors with no pivot below [`UNSHIFTED_PIVOT_RATIO`] of
-//! its diagonal entry, i.e. the model has no rigid-body or mechanism freedom. Unshifted, the
+//! The shift: a singular K needs σ < 0 ([`dense_shift`]). When K itself factors with no pivot
+//! below [`UNSHIFTED_PIVOT_RATIO`] of its diagonal entry, the unshifted reduction runs as well
+//! and each cluster of eigenvalues is taken from the pass with the smaller backward error (the
+//! shifted pass is the better one for the top of a wide requested spectrum). Unshifted, the
 //! eigen solver's absolute error ε‖C‖ = ε/λ₁ is relative to the lowest mode itself, and the
 //! Cholesky factor's error acts element by element (Demmel & Veselić 1992, on the accuracy of
 //! Cholesky-based eigenvalues relative to the scaled condition number), so a part 10¹² times
@@ -48,51 +50,96 @@ pub fn solve_dense(
     scatter(k, &mut stiffness, 1.0);
     scatter(m, &mut mass, 1.0);
     if let Some(llt) = unshifted_factor(&stiffness) {
-        let (eigenvalues, vectors) = reduce(m, &mass, &llt, 0.0, options, par)?;
-        return Ok(finish(k, m, eigenvalues, vectors, 0.0));
-    }
-    // Singular K: shift-invert about σ < 0. The absolute error of λ is about
-    // ε (λ + |σ|)²/|σ|: a tiny |σ| keeps the low modes but can cost the highest requested ones
-    // their last digits (e.g. a single free element asked for half its spectrum), so pairs that
-    // miss the backward-error tolerance are recomputed about σ = −λ_max of the request, where
-    // the error is at most 4ελ_max.
-    let sigma = default_shift(k, m)?;
-    let (mut eigenvalues, mut vectors) = shifted(m, &stiffness, &mass, sigma, options, par)?;
-    let backward = backward_errors(k, m, &eigenvalues, vectors.as_ref());
-    let lambda_top = eigenvalues.iter().copied().fold(0.0, f64::max);
-    if backward.iter().any(|&b| b > RETRY_BACKWARD_ERROR) && -lambda_top < sigma {
-        let sigma2 = -lambda_top;
-        if let Ok((values2, vectors2)) = shifted(m, &stiffness, &mass, sigma2, options, par) {
-            // Take the second pass's pairs from the first failing one on, starting at the
-            // head of its cluster: mixing two passes' bases of one multiple eigenvalue would
-            // not be M-orthogonal, while eigenvectors of distinct eigenvalues are.
-            let backward2 = backward_errors(k, m, &values2, vectors2.as_ref());
-            let first_bad = backward.iter().position(|&b| b > RETRY_BACKWARD_ERROR);
-            if let (true, Some(mut from)) = (values2.len() == eigenvalues.len(), first_bad) {
-                while from > 0
-                    && (eigenvalues[from] - eigenvalues[from - 1]).abs()
-                        <= 1e-8 * eigenvalues[from].abs()
-                {
-                    from -= 1;
-                }
-                let worst = |b: &[f64]| b[from..].iter().copied().fold(0.0, f64::max);
-                if worst(&backward2) < worst(&backward) {
-                    for c in from..eigenvalues.len() {
-                        eigenvalues[c] = values2[c];
-                        for r in 0..n {
-                            vectors[(r, c)] = vectors2[(r, c)];
-                        }
-                    }
-                }
+        // Both reductions: the unshifted one resolves the low modes of stiff–soft models, the
+        // shifted one the highest requested modes of a wide spectrum (its error there is
+        // ε λ/|σ| instead of ε λ/λ₁) and any near-null freedom the pivot test let through.
+        // Each cluster of eigenvalues is taken from the pass with the smaller backward error;
+        // whole clusters, since two passes' bases of one multiple eigenvalue are not
+        // M-orthogonal to each other.
+        let unshifted = reduce(m, &mass, &llt, 0.0, options, par)?;
+        let sigma = dense_shift(k, m)?;
+        return Ok(match shifted(m, &stiffness, &mass, sigma, options, par) {
+            Ok(other) => {
+                let (values, vectors) = pick_by_cluster(k, m, unshifted, other);
+                finish(k, m, values, vectors, 0.0)
             }
-        }
+            Err(_) => finish(k, m, unshifted.0, unshifted.1, 0.0),
+        });
     }
+    // Singular K: shift-invert about σ = −DENSE_SHIFT_FRACTION · max_i K_ii/M_ii. The absolute
+    // error of λ is about ε (λ + |σ|)²/|σ|: relative ε|σ|/λ for the low modes and ε λ/|σ| ≤
+    // ε/DENSE_SHIFT_FRACTION ≈ 2e-8 for the highest ones, since max K_ii/M_ii bounds the
+    // spectrum from above.
+    let sigma = dense_shift(k, m)?;
+    let (eigenvalues, vectors) = shifted(m, &stiffness, &mass, sigma, options, par)?;
     Ok(finish(k, m, eigenvalues, vectors, sigma))
 }
 
-/// Backward error above which the singular-K path recomputes a pair about a second shift: a
-/// tenth of the modal analysis' acceptance tolerance ([`crate::modal::BACKWARD_ERROR_TOLERANCE`]).
-const RETRY_BACKWARD_ERROR: f64 = 1e-13;
+/// Relative size of the dense solver's shift for a singular K (see [`dense_shift`]).
+pub const DENSE_SHIFT_FRACTION: f64 = 1e-8;
+
+/// `σ = −DENSE_SHIFT_FRACTION · max_i K_ii/M_ii` over the DOFs with mass. The sparse path's
+/// smaller `σ` ([`default_shift`]) suits a Krylov method, which needs the wanted θ = 1/(λ − σ)
+/// spread apart; a full reduction needs no spread and keeps its highest modes accurate with
+/// this larger one.
+pub fn dense_shift(
+    k: SparseColMatRef<'_, usize, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+) -> Result<f64, SolveError> {
+    let (kd, md) = (super::diagonal(k), super::diagonal(m));
+    let scale = kd
+        .iter()
+        .zip(&md)
+        .filter(|(_, &mi)| mi > 0.0)
+        .map(|(&ki, &mi)| ki / mi)
+        .fold(0.0, f64::max);
+    if scale.is_finite() && scale > 0.0 {
+        Ok(-DENSE_SHIFT_FRACTION * scale)
+    } else {
+        default_shift(k, m)
+    }
+}
+
+/// Per cluster of close eigenvalues, the pairs of the pass (`a` or `b`) with the smaller
+/// largest backward error; `b` whole when the passes found different numbers of pairs.
+fn pick_by_cluster(
+    k: SparseColMatRef<'_, usize, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    a: (Vec<f64>, Mat<f64>),
+    b: (Vec<f64>, Mat<f64>),
+) -> (Vec<f64>, Mat<f64>) {
+    if a.0.len() != b.0.len() {
+        return b;
+    }
+    let (ea, eb) = (
+        backward_errors(k, m, &a.0, a.1.as_ref()),
+        backward_errors(k, m, &b.0, b.1.as_ref()),
+    );
+    let top = b.0.iter().fold(0.0f64, |t, l| t.max(l.abs()));
+    let (mut values, mut vectors) = a;
+    let count = values.len();
+    let mut start = 0;
+    while start < count {
+        let mut end = start + 1;
+        while end < count
+            && (b.0[end] - b.0[end - 1]).abs()
+                <= 1e-6 * b.0[end].abs().max(b.0[end - 1].abs()) + 1e-12 * top
+        {
+            end += 1;
+        }
+        let worst = |e: &[f64]| e[start..end].iter().copied().fold(0.0, f64::max);
+        if worst(&eb) < worst(&ea) {
+            for c in start..end {
+                values[c] = b.0[c];
+                for r in 0..vectors.nrows() {
+                    vectors[(r, c)] = b.1[(r, c)];
+                }
+            }
+        }
+        start = end;
+    }
+    (values, vectors)
+}
 
 /// Factors `K − σM` and reduces.
 fn shifted(
