@@ -512,6 +512,16 @@ fn an_overflowing_youngs_modulus_is_refused_with_the_key() {
         "{err}"
     );
     assert!(err.contains("overflow"), "{err}");
+    // The same fuzz target, later: ρ = 5.4e-299 kg/m³ put ω² past double range (NaN and
+    // infinite values in mode 3).
+    let mut b = Builder::new("fuzz");
+    b.material("m0", 210e9, 0.3, 5.377_648_999_444_176e-299);
+    b.rectangle("s0", 0.01, 0.02);
+    let p0 = b.point([3.0, 3.0, 3.0]);
+    let p1 = b.point([3.0, 3.0, 0.0]);
+    b.beam_of(p1, p0, "s0", "m0", 3, None);
+    let err = b.design().unwrap_err().to_string();
+    assert!(err.contains("materials.m0.density"), "{err}");
 }
 
 /// Fuzz reproducer (`analyze_small`, session 2): a damping anchor at 1.15e248 Hz made

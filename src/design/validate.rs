@@ -6,9 +6,10 @@ use super::{Damping, Design, Joint, NodeSelector, SectionSpec};
 use crate::error::Error;
 use crate::material::Isotropic;
 
-/// Largest Young's modulus (Pa) or density (kg/m³) accepted. Real materials stop near 1e12 Pa
-/// and 2.3e4 kg/m³; 1e30 still admits a part 10¹⁸ times stiffer than steel, while the norms of
-/// K and M (sums of squared entries) stay far inside double range.
+/// Largest Young's modulus (Pa), density (kg/m³) or point mass (kg, kg·m²) accepted, and the
+/// inverse of the smallest non-zero one. Real materials stop near 1e12 Pa and 2.3e4 kg/m³; 1e30
+/// still admits a part 10¹⁸ times stiffer than steel, while the norms of K and M (sums of
+/// squared entries) and ω² stay far inside double range.
 pub const MAX_MATERIAL_CONSTANT: f64 = 1e30;
 
 /// Largest number of elements a design may ask for. A 300k-DOF shell model has 50k elements;
@@ -82,18 +83,27 @@ impl Checker<'_> {
         Ok(d.normalize())
     }
 
+    /// A positive stiffness or mass constant within [1/MAX, MAX] of SI
+    /// ([`MAX_MATERIAL_CONSTANT`]), so matrix entries, their squares and ω² = k/m stay inside
+    /// double range.
+    fn representable(&self, path: &str, value: f64) -> Result<(), Error> {
+        if value > MAX_MATERIAL_CONSTANT || (value > 0.0 && value < 1.0 / MAX_MATERIAL_CONSTANT) {
+            return Err(self.err(
+                path,
+                format!(
+                    "{value:e} is outside [{:e}, {MAX_MATERIAL_CONSTANT:e}] (SI): the matrix entries and ω² would overflow double precision (model a rigid part with rigid_links, a massless one with mass 0)",
+                    1.0 / MAX_MATERIAL_CONSTANT
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn material(&self, path: &str, m: &Isotropic) -> Result<(), Error> {
         self.positive(&format!("{path}.youngs_modulus"), m.youngs_modulus)?;
         self.positive(&format!("{path}.density"), m.density)?;
         for (key, value) in [("youngs_modulus", m.youngs_modulus), ("density", m.density)] {
-            if value > MAX_MATERIAL_CONSTANT {
-                return Err(self.err(
-                    format!("{path}.{key}"),
-                    format!(
-                        "{value:e} is beyond {MAX_MATERIAL_CONSTANT:e} (SI): the squared matrix entries would overflow double precision; model a rigid part with rigid_links"
-                    ),
-                ));
-            }
+            self.representable(&format!("{path}.{key}"), value)?;
         }
         let nu = m.poisson_ratio;
         if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
@@ -318,9 +328,11 @@ impl Design {
             let path = format!("point_masses[{i}]");
             c.point(self, &format!("{path}.point"), pm.point)?;
             c.non_negative(&format!("{path}.mass"), pm.mass)?;
+            c.representable(&format!("{path}.mass"), pm.mass)?;
             if let Some(inertia) = &pm.inertia {
                 for (k, v) in inertia.iter().enumerate() {
                     c.non_negative(&format!("{path}.inertia[{k}]"), *v)?;
+                    c.representable(&format!("{path}.inertia[{k}]"), *v)?;
                 }
             }
         }
