@@ -522,6 +522,15 @@ fn an_overflowing_youngs_modulus_is_refused_with_the_key() {
     b.beam_of(p1, p0, "s0", "m0", 3, None);
     let err = b.design().unwrap_err().to_string();
     assert!(err.contains("materials.m0.density"), "{err}");
+    // And again: a grounded spring of 1.3e247 N/m (NaN and infinite values in mode 1).
+    let mut b = Builder::new("fuzz");
+    b.rectangle("s0", 0.01, 0.02);
+    let p0 = b.point([3.0, 3.0, 3.0]);
+    let p1 = b.point([3.0, 0.0, 0.0]);
+    b.beam(p1, p0, "s0", 3, None);
+    b.spring(&[p1], 1.286_136_990_492_554_1e247, [0.0, 0.0, 1.0], false);
+    let err = b.design().unwrap_err().to_string();
+    assert!(err.contains("springs[0].stiffness"), "{err}");
 }
 
 /// Fuzz reproducer (`analyze_small`, session 2): a damping anchor at 1.15e248 Hz made

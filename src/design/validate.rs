@@ -6,11 +6,17 @@ use super::{Damping, Design, Joint, NodeSelector, SectionSpec};
 use crate::error::Error;
 use crate::material::Isotropic;
 
-/// Largest Young's modulus (Pa), density (kg/m³) or point mass (kg, kg·m²) accepted, and the
+/// Largest Young's modulus (Pa), density (kg/m³), point mass (kg, kg·m²) or spring stiffness
+/// (N/m, N·m/rad) accepted, and the
 /// inverse of the smallest non-zero one. Real materials stop near 1e12 Pa and 2.3e4 kg/m³; 1e30
 /// still admits a part 10¹⁸ times stiffer than steel, while the norms of K and M (sums of
 /// squared entries) and ω² stay far inside double range.
 pub const MAX_MATERIAL_CONSTANT: f64 = 1e30;
+
+/// Largest coordinate, section dimension or thickness (m) accepted, and the inverse of the
+/// smallest dimension: sections enter K through fourth powers, which stay inside
+/// [1e-28, 1e28] m⁴, from MEMS flexures (µm) to aircraft (10⁴ m to spare).
+pub const MAX_LENGTH: f64 = 1e7;
 
 /// Largest number of elements a design may ask for. A 300k-DOF shell model has 50k elements;
 /// this leaves room for large sparse runs while refusing absurd requests before any allocation.
@@ -99,6 +105,21 @@ impl Checker<'_> {
         Ok(())
     }
 
+    /// A positive length within [1/MAX_LENGTH, MAX_LENGTH] m ([`MAX_LENGTH`]).
+    fn length(&self, path: &str, value: f64) -> Result<(), Error> {
+        self.positive(path, value)?;
+        if value > MAX_LENGTH || value < 1.0 / MAX_LENGTH {
+            return Err(self.err(
+                path,
+                format!(
+                    "{value:e} m is outside [{:e}, {MAX_LENGTH:e}] m: the section's fourth powers would leave double range",
+                    1.0 / MAX_LENGTH
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn material(&self, path: &str, m: &Isotropic) -> Result<(), Error> {
         self.positive(&format!("{path}.youngs_modulus"), m.youngs_modulus)?;
         self.positive(&format!("{path}.density"), m.density)?;
@@ -121,17 +142,17 @@ impl Checker<'_> {
     fn section(&self, path: &str, s: &SectionSpec) -> Result<(), Error> {
         match s {
             SectionSpec::Rectangle { width, height } => {
-                self.positive(&format!("{path}.rectangle.width"), *width)?;
-                self.positive(&format!("{path}.rectangle.height"), *height)
+                self.length(&format!("{path}.rectangle.width"), *width)?;
+                self.length(&format!("{path}.rectangle.height"), *height)
             }
             SectionSpec::Circle { diameter } => {
-                self.positive(&format!("{path}.circle.diameter"), *diameter)
+                self.length(&format!("{path}.circle.diameter"), *diameter)
             }
             SectionSpec::Tube {
                 outer_diameter,
                 inner_diameter,
             } => {
-                self.positive(&format!("{path}.tube.outer_diameter"), *outer_diameter)?;
+                self.length(&format!("{path}.tube.outer_diameter"), *outer_diameter)?;
                 self.non_negative(&format!("{path}.tube.inner_diameter"), *inner_diameter)?;
                 if inner_diameter >= outer_diameter {
                     return Err(self.err(
@@ -151,9 +172,13 @@ impl Checker<'_> {
                 shear_factor,
             } => {
                 self.positive(&format!("{path}.general.area"), *area)?;
+                self.representable(&format!("{path}.general.area"), *area)?;
                 self.positive(&format!("{path}.general.iy"), *iy)?;
+                self.representable(&format!("{path}.general.iy"), *iy)?;
                 self.positive(&format!("{path}.general.iz"), *iz)?;
+                self.representable(&format!("{path}.general.iz"), *iz)?;
                 self.positive(&format!("{path}.general.j"), *j)?;
+                self.representable(&format!("{path}.general.j"), *j)?;
                 if let Some(k) = shear_factor {
                     self.positive(&format!("{path}.general.shear_factor"), *k)?;
                 }
@@ -217,10 +242,10 @@ impl Design {
             c.section(&format!("sections.{name}"), s)?;
         }
         for (i, p) in self.points.iter().enumerate() {
-            if !p.iter().all(|x| x.is_finite()) {
+            if !p.iter().all(|x| x.is_finite() && x.abs() <= MAX_LENGTH) {
                 return Err(c.err(
                     format!("points[{i}]"),
-                    format!("coordinates must be finite, found {p:?}"),
+                    format!("coordinates must be finite and within ±{MAX_LENGTH:e} m, found {p:?}"),
                 ));
             }
         }
@@ -284,7 +309,7 @@ impl Design {
             for (k, corner) in corners.iter_mut().enumerate() {
                 *corner = c.point(self, &format!("{path}.points[{k}]"), s.points[k])?;
             }
-            c.positive(&format!("{path}.thickness"), s.thickness)?;
+            c.length(&format!("{path}.thickness"), s.thickness)?;
             if !self.materials.contains_key(&s.material) {
                 return Err(c.err(
                     format!("{path}.material"),
@@ -357,6 +382,7 @@ impl Design {
                 ));
             }
             c.positive(&format!("{path}.stiffness"), s.stiffness)?;
+            c.representable(&format!("{path}.stiffness"), s.stiffness)?;
             match (&s.translation_axis, &s.rotation_axis) {
                 (Some(a), None) => {
                     c.direction(&format!("{path}.translation_axis"), a)?;
