@@ -108,7 +108,7 @@ impl Checker<'_> {
     /// A positive length within [1/MAX_LENGTH, MAX_LENGTH] m ([`MAX_LENGTH`]).
     fn length(&self, path: &str, value: f64) -> Result<(), Error> {
         self.positive(path, value)?;
-        if value > MAX_LENGTH || value < 1.0 / MAX_LENGTH {
+        if !(1.0 / MAX_LENGTH..=MAX_LENGTH).contains(&value) {
             return Err(self.err(
                 path,
                 format!(
