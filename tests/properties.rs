@@ -90,8 +90,10 @@ fn model_with(held: impl Strategy<Value = Held>) -> impl Strategy<Value = Model>
         (
             0.3..1.0f64,
             0.3..1.0f64,
-            -0.2..0.2f64,
-            -0.2..0.2f64,
+            // Skews of ±0.1 keep the top edge (length a + s1 − s2 ≥ 0.1) pointing the same way
+            // as the bottom one, so the trapezoid is always convex (±0.2 made bow-ties).
+            -0.1..0.1f64,
+            -0.1..0.1f64,
             0.004..0.02f64,
             prop::array::uniform2(1usize..4),
         ),

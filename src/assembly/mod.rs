@@ -140,12 +140,9 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
         }
     }
     for s in &design.springs {
-        let (axis, offset) = match (&s.translation_axis, &s.rotation_axis) {
-            (Some(a), _) => (a, 0),
-            (None, Some(a)) => (a, 3),
-            (None, None) => unreachable!("validated"),
+        let Some((axis, offset)) = s.axis_and_offset() else {
+            unreachable!("validated: a spring has an axis")
         };
-        let axis = Vector3::new(axis[0], axis[1], axis[2]).normalize();
         let nodes: Vec<usize> = s
             .points
             .iter()

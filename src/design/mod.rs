@@ -186,6 +186,22 @@ pub struct Spring {
     pub part: Option<String>,
 }
 
+impl Spring {
+    /// The spring's unit direction and the offset of the DOFs it acts on within a node (0:
+    /// translations, 3: rotations); `None` when it has no axis (refused by validation).
+    pub fn axis_and_offset(&self) -> Option<(nalgebra::Vector3<f64>, usize)> {
+        let (axis, offset) = match (&self.translation_axis, &self.rotation_axis) {
+            (Some(a), _) => (a, 0),
+            (_, Some(a)) => (a, 3),
+            _ => return None,
+        };
+        Some((
+            nalgebra::Vector3::new(axis[0], axis[1], axis[2]).normalize(),
+            offset,
+        ))
+    }
+}
+
 /// The second point moves with the first as a rigid body (master first).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]

@@ -95,12 +95,9 @@ pub fn strain_energy_by_part(
         add(part.unwrap_or(UNNAMED_SHELLS), &e?);
     }
     for s in &design.springs {
-        let (axis, offset) = match (&s.translation_axis, &s.rotation_axis) {
-            (Some(a), _) => (a, 0),
-            (_, Some(a)) => (a, 3),
-            _ => continue,
+        let Some((n, offset)) = s.axis_and_offset() else {
+            continue;
         };
-        let n = Vector3::new(axis[0], axis[1], axis[2]).normalize();
         let e: Vec<f64> = shapes
             .iter()
             .map(|shape| {

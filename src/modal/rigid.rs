@@ -48,12 +48,9 @@ pub fn deformation_ratio(design: &Design, mesh: &Mesh, shape: &[f64]) -> f64 {
         0.0
     };
     for s in &design.springs {
-        let (axis, offset) = match (&s.translation_axis, &s.rotation_axis) {
-            (Some(a), _) => (a, 0),
-            (_, Some(a)) => (a, 3),
-            _ => continue,
+        let Some((n, offset)) = s.axis_and_offset() else {
+            continue;
         };
-        let n = Vector3::new(axis[0], axis[1], axis[2]).normalize();
         let part = |p: usize| {
             let node = mesh.point_nodes[p].expect("used point");
             let d = node * DOFS_PER_NODE + offset;
