@@ -71,7 +71,17 @@ pub fn solve_dense(
     // ε/DENSE_SHIFT_FRACTION ≈ 2e-8 for the highest ones, since max K_ii/M_ii bounds the
     // spectrum from above.
     let sigma = dense_shift(k, m)?;
-    let (eigenvalues, vectors) = shifted(m, &stiffness, &mass, sigma, options, par)?;
+    let first = shifted(m, &stiffness, &mass, sigma, options, par)?;
+    // The top of a wide request (half the spectrum of a tiny model) is resolved best about
+    // σ = −λ_top (error ≤ 4ελ_top); clusters are taken from that pass where it does better.
+    let top = first.0.iter().copied().fold(0.0, f64::max);
+    let (eigenvalues, vectors) = match -top < sigma {
+        true => match shifted(m, &stiffness, &mass, -top, options, par) {
+            Ok(second) => pick_by_cluster(k, m, first, second),
+            Err(_) => first,
+        },
+        false => first,
+    };
     Ok(finish(k, m, eigenvalues, vectors, sigma))
 }
 
@@ -101,29 +111,34 @@ pub fn dense_shift(
 }
 
 /// Per cluster of close eigenvalues, the pairs of the pass (`a` or `b`) with the smaller
-/// largest backward error; `b` whole when the passes found different numbers of pairs.
+/// largest backward error; the pass with the smaller overall largest backward error when the
+/// two found different numbers of pairs.
 fn pick_by_cluster(
     k: SparseColMatRef<'_, usize, f64>,
     m: SparseColMatRef<'_, usize, f64>,
     a: (Vec<f64>, Mat<f64>),
     b: (Vec<f64>, Mat<f64>),
 ) -> (Vec<f64>, Mat<f64>) {
-    if a.0.len() != b.0.len() {
-        return b;
-    }
     let (ea, eb) = (
         backward_errors(k, m, &a.0, a.1.as_ref()),
         backward_errors(k, m, &b.0, b.1.as_ref()),
     );
+    if a.0.len() != b.0.len() {
+        let worst = |e: &[f64]| e.iter().copied().fold(0.0, f64::max);
+        return if worst(&eb) < worst(&ea) { b } else { a };
+    }
     let top = b.0.iter().fold(0.0f64, |t, l| t.max(l.abs()));
     let (mut values, mut vectors) = a;
     let count = values.len();
     let mut start = 0;
     while start < count {
         let mut end = start + 1;
+        // Near-zero eigenvalues (rigid and mechanism modes, |λ| ≤ √ε λ_top) form one cluster.
+        let null = f64::EPSILON.sqrt() * top;
         while end < count
-            && (b.0[end] - b.0[end - 1]).abs()
-                <= 1e-6 * b.0[end].abs().max(b.0[end - 1].abs()) + 1e-12 * top
+            && ((b.0[end].abs() <= null && b.0[end - 1].abs() <= null)
+                || (b.0[end] - b.0[end - 1]).abs()
+                    <= 1e-6 * b.0[end].abs().max(b.0[end - 1].abs()) + 1e-12 * top)
         {
             end += 1;
         }
