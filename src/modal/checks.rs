@@ -11,7 +11,6 @@
 //!   shell, and its frequencies converge only as h².
 
 use crate::design::Design;
-use crate::element::beam::BeamElement;
 use crate::element::shell::ShellElement;
 use crate::mesh::Mesh;
 
@@ -84,22 +83,16 @@ pub fn model_warnings(design: &Design, mesh: &Mesh) -> Vec<String> {
     }
 
     let mut shear_dominated: Vec<usize> = Vec::new();
-    for b in &mesh.beams {
+    for (index, b) in mesh.beams.iter().enumerate() {
         let line = &design.beams[b.line];
-        let material = &design.materials[&line.material];
-        let Ok(section) = design.sections[&line.section].properties(material.poisson_ratio) else {
+        // A section that cannot be evaluated is reported by the assembly, not here.
+        let Ok((py, pz)) = crate::assembly::with_beam_element(design, mesh, index, "", |el| {
+            Ok(el.shear_parameters())
+        }) else {
             continue;
-        };
-        let el = BeamElement {
-            x1: mesh.nodes[b.nodes[0]],
-            x2: mesh.nodes[b.nodes[1]],
-            orientation: b.orientation,
-            section: &section,
-            material,
         };
         // Φ for the whole line (L = line length): per-element Φ grows with refinement and
         // says nothing about the member.
-        let (py, pz) = el.shear_parameters();
         let n = line.elements as f64;
         if py.max(pz) / (n * n) > 1.0 && !shear_dominated.contains(&b.line) {
             shear_dominated.push(b.line);
