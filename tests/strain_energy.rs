@@ -58,7 +58,14 @@ fn part_energies_add_up_to_half_omega_squared() {
     let b = two_part_cantilever();
     let a = run_dense(&b, 6);
     let design = b.design().unwrap();
-    let e = strain_energy_by_part(&design, &a.mesh, &a.shapes, "two-part.json").unwrap();
+    let e = strain_energy_by_part(
+        &design,
+        &a.mesh,
+        &a.system.k_full,
+        &a.shapes,
+        "two-part.json",
+    )
+    .unwrap();
     for (m, parts) in a.result.modes.iter().zip(&e) {
         let total: f64 = parts.values().sum();
         // φᵀMφ = 1 ⇒ ½φᵀKφ = ½λ; the backward error ≤ 1e-15 bounds the gap far below 1e-9.
@@ -146,4 +153,32 @@ fn a_compliant_joint_naming_no_part_is_refused() {
     assert!(err.contains("compliant_joints[1]"), "{err}");
     assert!(err.contains("\"flexure\""), "{err}");
     assert!(err.contains("root half"), "{err}");
+}
+
+/// A model in one part takes the short path (½φᵀKφ on the assembled K, no element pass): the
+/// same identity Σ = ½λ holds, and the whole share is that part's.
+#[test]
+fn a_single_part_model_holds_all_the_energy_in_that_part() {
+    let mut b = Builder::new("one-part");
+    b.rectangle("bar", 0.02, 0.01);
+    let p0 = b.point([0.0, 0.0, 0.0]);
+    let p1 = b.point([1.0, 0.0, 0.0]);
+    b.beam(p0, p1, "bar", 20, Some([0.0, 0.0, 1.0]));
+    b.support_point(p0, &["ux", "uy", "uz", "rx", "ry", "rz"]);
+    let a = run_dense(&b, 4);
+    let design = b.design().unwrap();
+    let e = strain_energy_by_part(
+        &design,
+        &a.mesh,
+        &a.system.k_full,
+        &a.shapes,
+        "one-part.json",
+    )
+    .unwrap();
+    for (m, parts) in a.result.modes.iter().zip(&e) {
+        // φᵀMφ = 1 ⇒ ½φᵀKφ = ½λ (backward error ≤ 1e-15).
+        assert!(rel(parts["beams"], 0.5 * m.eigenvalue) < 1e-9);
+        assert_eq!(m.strain_energy_fraction.len(), 1);
+        assert_eq!(m.strain_energy_fraction["beams"], 1.0);
+    }
 }

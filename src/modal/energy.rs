@@ -30,14 +30,29 @@ pub const UNNAMED_SHELLS: &str = "shells";
 pub const UNNAMED_SPRINGS: &str = "springs";
 
 /// Strain energy (J per unit modal amplitude², i.e. for φᵀMφ = 1 kg) of every part, per mode.
-/// `shapes` are full-DOF mode shapes (`6 × nodes` each).
+/// `shapes` are full-DOF mode shapes (`6 × nodes` each), `k_full` the assembled stiffness on
+/// all nodal DOFs.
 pub fn strain_energy_by_part(
     design: &Design,
     mesh: &Mesh,
+    k_full: &sprs::CsMat<f64>,
     shapes: &[Vec<f64>],
     file: &str,
 ) -> Result<Vec<BTreeMap<String, f64>>, Error> {
     let modes = shapes.len();
+    // One part holds all the energy, ½φᵀKφ = ½λ for a mass-normalised mode: skip the second
+    // pass over the elements (their stiffness was formed once already, in the assembly), which
+    // would cost a large unlabelled mesh a fraction of its assembly time for a share of 1.
+    if let Some(part) = only_part(design) {
+        return Ok(shapes
+            .iter()
+            .map(|shape| {
+                let ku = crate::modal::sp_mul(k_full, shape);
+                let e: f64 = 0.5 * shape.iter().zip(&ku).map(|(a, b)| a * b).sum::<f64>();
+                BTreeMap::from([(part.to_string(), e)])
+            })
+            .collect());
+    }
     let energies = |nodes: &[usize], k: &[f64], size: usize| -> Vec<f64> {
         let k = nalgebra::DMatrixView::from_slice(k, size, size);
         shapes
@@ -119,6 +134,28 @@ pub fn strain_energy_by_part(
         add(s.part.as_deref().unwrap_or(UNNAMED_SPRINGS), &e);
     }
     Ok(by_part)
+}
+
+/// The part name when every beam, shell and spring belongs to the same one.
+fn only_part(design: &Design) -> Option<&str> {
+    let mut names = (design
+        .beams
+        .iter()
+        .map(|b| b.part.as_deref().unwrap_or(UNNAMED_BEAMS)))
+    .chain(
+        design
+            .shells
+            .iter()
+            .map(|s| s.part.as_deref().unwrap_or(UNNAMED_SHELLS)),
+    )
+    .chain(
+        design
+            .springs
+            .iter()
+            .map(|s| s.part.as_deref().unwrap_or(UNNAMED_SPRINGS)),
+    );
+    let first = names.next()?;
+    names.all(|n| n == first).then_some(first)
 }
 
 /// Each part's share of the total; all zero when the mode strains nothing (a rigid mode).

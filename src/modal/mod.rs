@@ -377,7 +377,7 @@ pub fn analyze(
         });
         shapes.push(shape);
     }
-    let energies = energy::strain_energy_by_part(design, &mesh, &shapes, file)?;
+    let energies = energy::strain_energy_by_part(design, &mesh, &system.k_full, &shapes, file)?;
     for (mode, e) in modes.iter_mut().zip(&energies) {
         if mode.kind == ModeKind::Rigid {
             continue;
