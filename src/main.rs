@@ -62,6 +62,9 @@ enum Command {
         /// Find the modes nearest this frequency (Hz) instead of the lowest.
         #[arg(long)]
         around_hz: Option<f64>,
+        /// Print the wall time of each stage (mesh, assembly, solve, post-processing, report) to stderr.
+        #[arg(long)]
+        timings: bool,
     },
     /// Compare design B with design A mode by mode (modes paired by MAC).
     Compare {
@@ -166,6 +169,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             json,
             solver,
             around_hz,
+            timings,
         } => {
             if let Some(f) = around_hz {
                 if !(f.is_finite() && f >= 0.0) {
@@ -190,7 +194,19 @@ fn run(cli: Cli) -> Result<(), Error> {
                 for w in &analysis.result.warnings {
                     eprintln!("warning: {name}: {w}");
                 }
+                let clock = std::time::Instant::now();
                 let dir = report::write_modal_report(&out, &analysis)?;
+                if timings {
+                    let t = analysis.timings;
+                    eprintln!(
+                        "timings: {name}: mesh {:.3} s, assembly {:.3} s, solve {:.3} s, post-processing {:.3} s, report {:.3} s",
+                        t.mesh_s,
+                        t.assembly_s,
+                        t.solve_s,
+                        t.postprocess_s,
+                        clock.elapsed().as_secs_f64()
+                    );
+                }
                 if !json {
                     print!("{}", report::modes_table(&analysis.result));
                     println!("report: {}", dir.display());
@@ -429,7 +445,12 @@ fn optimize_actuator(
     });
     let bar = progress_bar(act::progress_steps(settings), "NSGA-II");
     let on_generation = |g: usize| bar.set_position(g as u64);
-    let optimization = act::optimize_actuator(&requirements, settings, Some(&on_generation))?;
+    let optimization = act::optimize_actuator(
+        &requirements,
+        &file.display().to_string(),
+        settings,
+        Some(&on_generation),
+    )?;
     bar.finish_and_clear();
     let baseline_name = format!("{}-baseline", requirements.name);
     let compromise_name = format!("{}-compromise", requirements.name);

@@ -41,7 +41,8 @@ fn study_settings() -> Nsga2Settings {
 }
 
 fn run() -> ActuatorOptimization {
-    optimize_actuator(&requirements(), &study_settings(), None).expect("optimisation runs")
+    optimize_actuator(&requirements(), REQUIREMENTS, &study_settings(), None)
+        .expect("optimisation runs")
 }
 
 fn index(name: &str) -> usize {
@@ -323,7 +324,7 @@ fn the_front_is_feasible_non_dominated_sorted_and_deterministic() {
     let steps = Mutex::new(Vec::new());
     let record = |g: usize| steps.lock().expect("lock").push(g);
     let settings = study_settings();
-    let a = optimize_actuator(&r, &settings, Some(&record)).expect("run");
+    let a = optimize_actuator(&r, REQUIREMENTS, &settings, Some(&record)).expect("run");
     let b = run();
     assert_eq!(
         a, b,
@@ -615,8 +616,13 @@ fn a_box_without_feasible_designs_is_an_error_naming_the_constraints() {
         generations: 5,
         ..study_settings()
     };
-    match optimize_actuator(&r, &settings, None) {
-        Err(Error::Invalid { path, message, .. }) => {
+    match optimize_actuator(&r, REQUIREMENTS, &settings, None) {
+        Err(Error::Invalid {
+            file,
+            path,
+            message,
+        }) => {
+            assert_eq!(file, REQUIREMENTS, "the error names the requirements file");
             assert_eq!(path, "bounds");
             assert!(message.contains("crank_shortest"), "{message}");
         }
@@ -628,7 +634,7 @@ fn a_box_without_feasible_designs_is_an_error_naming_the_constraints() {
         ..study_settings()
     };
     assert!(matches!(
-        optimize_actuator(&requirements(), &odd, None),
+        optimize_actuator(&requirements(), REQUIREMENTS, &odd, None),
         Err(Error::Optimize { .. })
     ));
 }

@@ -37,7 +37,7 @@ fuzz_target!(|data: &[u8]| {
         seed: u64::from(first),
         ..Default::default()
     };
-    let optimization = match optimize_actuator(&requirements, &settings, None) {
+    let optimization = match optimize_actuator(&requirements, FILE, &settings, None) {
         Ok(o) => o,
         Err(e) => return check_error(&e, FILE),
     };

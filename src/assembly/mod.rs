@@ -1,16 +1,17 @@
 //! Global assembly: element matrices scattered into sparse K and M, then constrained.
 //!
-//! Element matrices are formed in parallel (rayon) and scattered in element order into sprs
-//! triplets, so the assembled matrices do not depend on the thread count. Both triangles are
-//! stored. Point masses add translational mass and optional rotary inertia; springs add
+//! Element matrices are formed in parallel (rayon) and scattered in element order into a
+//! node-block sparsity pattern ([`scatter`]), so the assembled matrices do not depend on the
+//! thread count. Both triangles are stored, exact zeros dropped. Point masses add translational mass and optional rotary inertia; springs add
 //! `k n nᵀ` blocks on translations or rotations. Supports, joints and rigid links are then
 //! eliminated exactly ([`constraints`]) to give the reduced `Tᵀ K T`, `Tᵀ M T`.
 
 pub mod constraints;
+pub mod scatter;
 
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::Vector3;
 use rayon::prelude::*;
-use sprs::{CsMat, TriMat};
+use sprs::CsMat;
 
 use crate::design::{Design, Joint, SectionSpec};
 use crate::element::beam::BeamElement;
@@ -21,6 +22,7 @@ use crate::error::Error;
 use crate::mesh::Mesh;
 
 use constraints::{ConstraintEquation, Reduction};
+use scatter::{congruence, NodeBlockMatrix};
 
 /// Global matrices of a meshed design, before and after constraints.
 #[derive(Debug, Clone)]
@@ -61,113 +63,105 @@ impl SectionSpec {
     }
 }
 
-/// Element stiffness and consistent mass in global coordinates, with the nodes they act on.
-struct ElementMatrices {
-    nodes: Vec<usize>,
-    k: DMatrix<f64>,
-    m: DMatrix<f64>,
-}
+/// Elements formed in parallel per batch, then scattered in element order: bounds the memory
+/// held in element matrices while keeping the sum independent of the thread count.
+const ELEMENT_BATCH: usize = 4096;
 
 /// Assembles and constrains a meshed design.
 pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Error> {
     let n = mesh.node_count() * DOFS_PER_NODE;
-
-    let beam_mats: Vec<Result<ElementMatrices, Error>> = (0..mesh.beams.len())
-        .into_par_iter()
-        .map(|index| {
-            with_beam_element(design, mesh, index, file, |el| {
-                let (k, m) = (el.stiffness()?, el.consistent_mass()?);
-                Ok(ElementMatrices {
-                    nodes: mesh.beams[index].nodes.to_vec(),
-                    k: DMatrix::from_column_slice(12, 12, k.as_slice()),
-                    m: DMatrix::from_column_slice(12, 12, m.as_slice()),
-                })
-            })
+    let spring_nodes: Vec<Vec<usize>> = design
+        .springs
+        .iter()
+        .map(|s| {
+            s.points
+                .iter()
+                .map(|&p| mesh.point_nodes[p].expect("used point"))
+                .collect()
         })
         .collect();
-    let shell_mats: Vec<Result<ElementMatrices, Error>> = (0..mesh.shells.len())
-        .into_par_iter()
-        .map(|index| {
-            with_shell_element(design, mesh, index, file, |el| {
-                let (k, m) = (el.stiffness()?, el.consistent_mass()?);
-                Ok(ElementMatrices {
-                    nodes: mesh.shells[index].nodes.to_vec(),
-                    k: DMatrix::from_column_slice(24, 24, k.as_slice()),
-                    m: DMatrix::from_column_slice(24, 24, m.as_slice()),
-                })
-            })
-        })
-        .collect();
-
-    let nnz_estimate = mesh.beams.len() * 144 + mesh.shells.len() * 576 + n;
-    let mut kt = TriMat::with_capacity((n, n), nnz_estimate);
-    let mut mt = TriMat::with_capacity((n, n), nnz_estimate);
-    for em in beam_mats.into_iter().chain(shell_mats) {
-        let em = em?;
-        let dofs: Vec<usize> = em
-            .nodes
+    let mut kb = NodeBlockMatrix::new(
+        mesh.node_count(),
+        mesh.beams
             .iter()
-            .flat_map(|&node| (0..DOFS_PER_NODE).map(move |c| node * DOFS_PER_NODE + c))
+            .map(|b| b.nodes.as_slice())
+            .chain(mesh.shells.iter().map(|s| s.nodes.as_slice()))
+            .chain(spring_nodes.iter().map(|v| v.as_slice())),
+    );
+    let mut mb = kb.zeros_like();
+
+    for batch in (0..mesh.beams.len())
+        .collect::<Vec<_>>()
+        .chunks(ELEMENT_BATCH)
+    {
+        let mats: Vec<Result<_, Error>> = batch
+            .par_iter()
+            .map(|&index| {
+                with_beam_element(design, mesh, index, file, |el| {
+                    Ok((el.stiffness()?, el.consistent_mass()?))
+                })
+            })
             .collect();
-        for (a, &i) in dofs.iter().enumerate() {
-            for (b, &j) in dofs.iter().enumerate() {
-                let kv = em.k[(a, b)];
-                if kv != 0.0 {
-                    kt.add_triplet(i, j, kv);
-                }
-                let mv = em.m[(a, b)];
-                if mv != 0.0 {
-                    mt.add_triplet(i, j, mv);
-                }
-            }
+        for (&index, em) in batch.iter().zip(mats) {
+            let (k, m) = em?;
+            kb.add_element(&mesh.beams[index].nodes, k.as_slice());
+            mb.add_element(&mesh.beams[index].nodes, m.as_slice());
+        }
+    }
+    for batch in (0..mesh.shells.len())
+        .collect::<Vec<_>>()
+        .chunks(ELEMENT_BATCH)
+    {
+        let mats: Vec<Result<_, Error>> = batch
+            .par_iter()
+            .map(|&index| {
+                with_shell_element(design, mesh, index, file, |el| {
+                    Ok((el.stiffness()?, el.consistent_mass()?))
+                })
+            })
+            .collect();
+        for (&index, em) in batch.iter().zip(mats) {
+            let (k, m) = em?;
+            kb.add_element(&mesh.shells[index].nodes, k.as_slice());
+            mb.add_element(&mesh.shells[index].nodes, m.as_slice());
         }
     }
 
     for pm in &design.point_masses {
         let node = mesh.point_nodes[pm.point].expect("used point");
         for c in 0..3 {
-            if pm.mass > 0.0 {
-                mt.add_triplet(node * DOFS_PER_NODE + c, node * DOFS_PER_NODE + c, pm.mass);
-            }
+            let d = node * DOFS_PER_NODE + c;
+            mb.add(d, d, pm.mass);
         }
         if let Some(inertia) = pm.inertia {
             for (c, &i) in inertia.iter().enumerate() {
-                if i > 0.0 {
-                    let d = node * DOFS_PER_NODE + 3 + c;
-                    mt.add_triplet(d, d, i);
-                }
+                let d = node * DOFS_PER_NODE + 3 + c;
+                mb.add(d, d, i);
             }
         }
     }
-    for s in &design.springs {
+    for (s, nodes) in design.springs.iter().zip(&spring_nodes) {
         let Some((axis, offset)) = s.axis_and_offset() else {
             unreachable!("validated: a spring has an axis")
         };
-        let nodes: Vec<usize> = s
-            .points
-            .iter()
-            .map(|&p| mesh.point_nodes[p].expect("used point"))
-            .collect();
         let signs = [1.0, -1.0];
         for (a, &na) in nodes.iter().enumerate() {
             for (b, &nb) in nodes.iter().enumerate() {
                 for r in 0..3 {
                     for c in 0..3 {
                         let v = signs[a] * signs[b] * s.stiffness * axis[r] * axis[c];
-                        if v != 0.0 {
-                            kt.add_triplet(
-                                na * DOFS_PER_NODE + offset + r,
-                                nb * DOFS_PER_NODE + offset + c,
-                                v,
-                            );
-                        }
+                        kb.add(
+                            na * DOFS_PER_NODE + offset + r,
+                            nb * DOFS_PER_NODE + offset + c,
+                            v,
+                        );
                     }
                 }
             }
         }
     }
-    let k_full: CsMat<f64> = kt.to_csc();
-    let m_full: CsMat<f64> = mt.to_csc();
+    let k_full: CsMat<f64> = kb.into_csc();
+    let m_full: CsMat<f64> = mb.into_csc();
 
     let equations = constraint_equations(design, mesh, file)?;
     let reduction = constraints::eliminate(n, &equations);
@@ -178,10 +172,8 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             "every degree of freedom is fixed: there is nothing left to vibrate",
         ));
     }
-    let t = &reduction.t;
-    let tt: CsMat<f64> = t.transpose_view().to_csc();
-    let k: CsMat<f64> = (&(&tt * &k_full) * t).to_csc();
-    let m: CsMat<f64> = (&(&tt * &m_full) * t).to_csc();
+    let k = congruence(&k_full, &reduction.t);
+    let m = congruence(&m_full, &reduction.t);
     let system = System {
         k_full,
         m_full,

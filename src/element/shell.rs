@@ -306,10 +306,7 @@ impl<'a> ShellElement<'a> {
         let mut local = Mat24::zeros();
         scatter(&mut local, &membrane, &MEMBRANE_COMPONENTS);
         scatter(&mut local, &bending, &BENDING_COMPONENTS);
-        let t = transformation(&geometry);
-        let global = t.transpose() * local * t;
-        // Remove round-off asymmetry so callers can rely on exact symmetry.
-        Ok((global + global.transpose()) * 0.5)
+        Ok(to_global(&local, &geometry))
     }
 
     /// Consistent mass matrix (24×24, global axes, kg and kg·m²): `ρh NᵀN` for translations,
@@ -347,9 +344,7 @@ impl<'a> ShellElement<'a> {
                 }
             }
         }
-        let t = transformation(&geometry);
-        let global = t.transpose() * local * t;
-        Ok((global + global.transpose()) * 0.5)
+        Ok(to_global(&local, &geometry))
     }
 
     /// Plane-stress membrane stiffness with incompatible modes (condensed) and the drilling
@@ -573,15 +568,40 @@ fn scatter(target: &mut Mat24, sub: &SMatrix<f64, 12, 12>, components: &[usize; 
 
 /// Global → local DOF map: rotation by the frame and the rigid link from each real node to its
 /// projection, `u_proj = u + θ × r`, `r = x_proj − x`.
-fn transformation(geometry: &PlaneGeometry) -> Mat24 {
+/// Per-node block of the local ← global transformation `T`: `[[R, −R S(o)], [0, R]]`, the
+/// rotation into the element frame and the rigid offset `o` from the node to its projection on
+/// the mean plane (S(o) the cross-product matrix).
+fn node_transformation(geometry: &PlaneGeometry, node: usize) -> SMatrix<f64, 6, 6> {
     let r = &geometry.frame;
-    let mut t = Mat24::zeros();
-    for (i, offset) in geometry.offset.iter().enumerate() {
-        let o = DOFS_PER_NODE * i;
-        t.fixed_view_mut::<3, 3>(o, o).copy_from(r);
-        t.fixed_view_mut::<3, 3>(o + 3, o + 3).copy_from(r);
-        t.fixed_view_mut::<3, 3>(o, o + 3)
-            .copy_from(&(-(r * skew(offset))));
-    }
+    let mut t = SMatrix::<f64, 6, 6>::zeros();
+    t.fixed_view_mut::<3, 3>(0, 0).copy_from(r);
+    t.fixed_view_mut::<3, 3>(3, 3).copy_from(r);
+    t.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-(r * skew(&geometry.offset[node]))));
     t
+}
+
+/// `Tᵀ A T` for a local element matrix `A`, exactly symmetric. `T` is block diagonal (one
+/// [`node_transformation`] per node), so the product is formed block by block: a quarter of the
+/// work of the dense 24 × 24 triple product, which dominated element formation.
+fn to_global(local: &Mat24, geometry: &PlaneGeometry) -> Mat24 {
+    let blocks: [SMatrix<f64, 6, 6>; 4] = std::array::from_fn(|i| node_transformation(geometry, i));
+    let mut global = Mat24::zeros();
+    for a in 0..4 {
+        for b in a..4 {
+            // Average the two mirrored local blocks so round-off asymmetry in A cannot leak.
+            let l_ab = (local.fixed_view::<6, 6>(6 * a, 6 * b)
+                + local.fixed_view::<6, 6>(6 * b, 6 * a).transpose())
+                * 0.5;
+            let mut g = blocks[a].transpose() * l_ab * blocks[b];
+            if a == b {
+                g = (g + g.transpose()) * 0.5;
+            }
+            global.fixed_view_mut::<6, 6>(6 * a, 6 * b).copy_from(&g);
+            global
+                .fixed_view_mut::<6, 6>(6 * b, 6 * a)
+                .copy_from(&g.transpose());
+        }
+    }
+    global
 }

@@ -181,6 +181,23 @@ pub struct ModalAnalysis {
     pub system: System,
     /// Mass-normalised shapes on all nodal DOFs (`6 × nodes`), one per mode.
     pub shapes: Vec<Vec<f64>>,
+    /// Wall time of each stage. Kept out of the JSON, which must be byte-identical from run
+    /// to run; `analyze --timings` prints it.
+    pub timings: StageTimings,
+}
+
+/// Wall-clock seconds spent in each stage of [`analyze`] (cf. the step timings CalculiX
+/// prints), for finding where a large model's time goes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageTimings {
+    /// Mesh generation and node merging.
+    pub mesh_s: f64,
+    /// Element matrices, assembly and constraint reduction.
+    pub assembly_s: f64,
+    /// Eigen solve, Sturm check included.
+    pub solve_s: f64,
+    /// Backward errors, modal quantities, rigid-mode and strain-energy classification.
+    pub postprocess_s: f64,
 }
 
 /// Analyses a validated design of either kind: an actuator is expanded into its structure
@@ -226,8 +243,11 @@ pub fn analyze(
     file: &str,
     options: &AnalysisOptions,
 ) -> Result<ModalAnalysis, Error> {
+    let clock = std::time::Instant::now();
     let mesh = Mesh::generate(design, file)?;
+    let mesh_s = clock.elapsed().as_secs_f64();
     let system = assembly::assemble(design, &mesh, file)?;
+    let assembly_s = clock.elapsed().as_secs_f64() - mesh_s;
     let requested = options.modes.unwrap_or(design.requested_modes());
     let eig_options = EigenOptions {
         modes: requested,
@@ -239,6 +259,7 @@ pub fn analyze(
             file: file.to_string(),
             source,
         })?;
+    let solve_s = clock.elapsed().as_secs_f64() - mesh_s - assembly_s;
 
     let (kf, mf) = (
         solve::as_faer(&system.k).map_err(|source| Error::Solve {
@@ -406,11 +427,18 @@ pub fn analyze(
         modes,
         warnings,
     };
+    let timings = StageTimings {
+        mesh_s,
+        assembly_s,
+        solve_s,
+        postprocess_s: clock.elapsed().as_secs_f64() - mesh_s - assembly_s - solve_s,
+    };
     Ok(ModalAnalysis {
         result,
         mesh,
         system,
         shapes,
+        timings,
     })
 }
 

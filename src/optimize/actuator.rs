@@ -1127,9 +1127,9 @@ pub fn progress_steps(settings: &Nsga2Settings) -> usize {
     settings.generations.saturating_mul(2)
 }
 
-fn optimize_error(requirements: &Requirements, source: super::OptimizeError) -> Error {
+fn optimize_error(file: &str, source: super::OptimizeError) -> Error {
     Error::Optimize {
-        context: format!("optimize {}", requirements.name),
+        context: format!("optimize {file}"),
         source,
     }
 }
@@ -1138,18 +1138,18 @@ fn optimize_error(requirements: &Requirements, source: super::OptimizeError) -> 
 /// baseline pass, then the selection of the baseline and the knee (module docs). `progress`, if
 /// given, is called with the number of generations done over both passes (up to
 /// [`progress_steps`]). Errors for invalid requirements or settings, when no design satisfies
-/// every constraint, or when a chosen design cannot be expanded into a structure.
+/// every constraint, or when a chosen design cannot be expanded into a structure; they name
+/// `file`, the requirements file (or whatever the caller calls its source).
 pub fn optimize_actuator(
     requirements: &Requirements,
+    file: &str,
     settings: &Nsga2Settings,
     progress: Option<&(dyn Fn(usize) + Sync)>,
 ) -> Result<ActuatorOptimization, Error> {
-    let file = format!("requirements {}", requirements.name);
-    let problem = ActuatorProblem::new(requirements, &file)?;
+    let problem = ActuatorProblem::new(requirements, file)?;
     let generations = settings.generations;
 
-    let front_run =
-        nsga2(&problem, settings, progress).map_err(|e| optimize_error(requirements, e))?;
+    let front_run = nsga2(&problem, settings, progress).map_err(|e| optimize_error(file, e))?;
     let single = problem.clone().transmission_only();
     let shifted = |g: usize| {
         if let Some(p) = progress {
@@ -1157,8 +1157,8 @@ pub fn optimize_actuator(
         }
     };
     let shifted: &(dyn Fn(usize) + Sync) = &shifted;
-    let baseline_run = nsga2(&single, settings, progress.map(|_| shifted))
-        .map_err(|e| optimize_error(requirements, e))?;
+    let baseline_run =
+        nsga2(&single, settings, progress.map(|_| shifted)).map_err(|e| optimize_error(file, e))?;
 
     let feasible_in_final_population = front_run
         .population
@@ -1171,7 +1171,7 @@ pub fn optimize_actuator(
         .filter_map(|i| <[f64; 4]>::try_from(i.x.as_slice()).ok())
         .collect();
     if candidates.is_empty() {
-        return Err(no_feasible_design(requirements, &problem, &front_run));
+        return Err(no_feasible_design(file, &problem, &front_run));
     }
 
     // Baseline: the single pass's best geometry with the longest segment that fits, or the
@@ -1215,7 +1215,7 @@ pub fn optimize_actuator(
         consider(x);
     }
     let Some((baseline_x, _)) = baseline else {
-        return Err(no_feasible_design(requirements, &problem, &front_run));
+        return Err(no_feasible_design(file, &problem, &front_run));
     };
     candidates.push(baseline_x);
 
@@ -1257,7 +1257,7 @@ pub fn optimize_actuator(
     for i in keep {
         let (x, e) = &evaluated[i];
         let linkage = problem.linkage(x).map_err(|source| Error::Mechanism {
-            file: file.clone(),
+            file: file.to_string(),
             path: "front".into(),
             source,
         })?;
@@ -1268,7 +1268,7 @@ pub fn optimize_actuator(
         let mechanism =
             MechanismReport::build_with(&linkage, &segment, &options).map_err(|source| {
                 Error::Mechanism {
-                    file: file.clone(),
+                    file: file.to_string(),
                     path: "front".into(),
                     source,
                 }
@@ -1385,11 +1385,7 @@ fn lengthen_segment(
 
 /// The error when no feasible design was found: names the constraints the least-violating
 /// design of the final population breaks.
-fn no_feasible_design(
-    requirements: &Requirements,
-    problem: &ActuatorProblem,
-    run: &OptimizationResult,
-) -> Error {
+fn no_feasible_design(file: &str, problem: &ActuatorProblem, run: &OptimizationResult) -> Error {
     let closest = run
         .population
         .iter()
@@ -1412,7 +1408,7 @@ fn no_feasible_design(
         })
         .unwrap_or_default();
     Error::invalid(
-        &format!("requirements {}", requirements.name),
+        file,
         "bounds",
         format!(
             "no design in the search box meets every constraint after {} evaluations: widen the bounds or the tolerances{detail}",
