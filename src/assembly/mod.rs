@@ -102,11 +102,20 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
                 })
             })
             .collect();
-        for (&index, em) in batch.iter().zip(mats) {
-            let (k, m) = em?;
-            kb.add_element(&mesh.beams[index].nodes, k.as_slice());
-            mb.add_element(&mesh.beams[index].nodes, m.as_slice());
-        }
+        let mats = mats.into_iter().collect::<Result<Vec<_>, Error>>()?;
+        // K and M are scattered side by side, each in element order.
+        rayon::join(
+            || {
+                for (&index, (k, _)) in batch.iter().zip(&mats) {
+                    kb.add_element(&mesh.beams[index].nodes, k.as_slice());
+                }
+            },
+            || {
+                for (&index, (_, m)) in batch.iter().zip(&mats) {
+                    mb.add_element(&mesh.beams[index].nodes, m.as_slice());
+                }
+            },
+        );
     }
     for batch in (0..mesh.shells.len())
         .collect::<Vec<_>>()
@@ -120,11 +129,20 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
                 })
             })
             .collect();
-        for (&index, em) in batch.iter().zip(mats) {
-            let (k, m) = em?;
-            kb.add_element(&mesh.shells[index].nodes, k.as_slice());
-            mb.add_element(&mesh.shells[index].nodes, m.as_slice());
-        }
+        let mats = mats.into_iter().collect::<Result<Vec<_>, Error>>()?;
+        // K and M are scattered side by side, each in element order.
+        rayon::join(
+            || {
+                for (&index, (k, _)) in batch.iter().zip(&mats) {
+                    kb.add_element(&mesh.shells[index].nodes, k.as_slice());
+                }
+            },
+            || {
+                for (&index, (_, m)) in batch.iter().zip(&mats) {
+                    mb.add_element(&mesh.shells[index].nodes, m.as_slice());
+                }
+            },
+        );
     }
 
     for pm in &design.point_masses {
@@ -160,8 +178,7 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             }
         }
     }
-    let k_full: CsMat<f64> = kb.into_csc();
-    let m_full: CsMat<f64> = mb.into_csc();
+    let (k_full, m_full) = rayon::join(|| kb.into_csc(), || mb.into_csc());
 
     let equations = constraint_equations(design, mesh, file)?;
     let reduction = constraints::eliminate(n, &equations);

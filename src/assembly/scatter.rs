@@ -155,11 +155,16 @@ pub fn congruence(a: &CsMat<f64>, t: &CsMat<f64>) -> CsMat<f64> {
     let (n, m) = (t.rows(), t.cols());
     assert_eq!(a.shape(), (n, n), "A and T do not conform");
     let t_rows: CsMat<f64> = t.to_csr();
-    const CHUNK: usize = 512;
-    let chunks: Vec<(Vec<usize>, Vec<usize>, Vec<f64>)> = (0..m.div_ceil(CHUNK))
+    // A few chunks per thread: each holds an m-long accumulator, so their number must not
+    // grow with m.
+    let chunk_len = m
+        .div_ceil(4 * rayon::current_num_threads())
+        .max(512)
+        .min(m.max(1));
+    let chunks: Vec<(Vec<usize>, Vec<usize>, Vec<f64>)> = (0..m.div_ceil(chunk_len))
         .into_par_iter()
         .map(|chunk| {
-            let columns = chunk * CHUNK..((chunk + 1) * CHUNK).min(m);
+            let columns = chunk * chunk_len..((chunk + 1) * chunk_len).min(m);
             let mut work = vec![0.0; m];
             let mut touched = vec![false; m];
             let mut rows: Vec<usize> = Vec::new();

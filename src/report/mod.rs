@@ -221,12 +221,17 @@ pub fn write_modal_report(
     write_report_dir(out, &result.name, |dir| {
         write_atomic(&dir.join("modal.json"), to_json(result).as_bytes())?;
         write_atomic(&dir.join("modes.csv"), modes_csv(result).as_bytes())?;
-        let mut figures = plot::write_modal_figures(dir, analysis, FIGURE_MODES)?;
+        let frequencies: Vec<f64> = result.modes.iter().map(|m| m.frequency_hz).collect();
+        // Figures and ParaView files are independent, and both slow on a large mesh.
+        let (figures, vtu_written) = rayon::join(
+            || plot::write_modal_figures(dir, analysis, FIGURE_MODES),
+            || vtu::write_modes_vtu(dir, &analysis.mesh, &analysis.shapes, &frequencies),
+        );
+        let mut figures = figures?;
+        vtu_written?;
         if let Some(m) = &result.mechanism {
             figures.extend(mechanism_figures(dir, m)?);
         }
-        let frequencies: Vec<f64> = result.modes.iter().map(|m| m.frequency_hz).collect();
-        vtu::write_modes_vtu(dir, &analysis.mesh, &analysis.shapes, &frequencies)?;
         let md = markdown::modal_markdown(result, result.mechanism.as_ref(), &figures);
         write_atomic(&dir.join("report.md"), md.as_bytes())
     })

@@ -29,6 +29,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontTransform;
+use rayon::prelude::*;
 
 use crate::element::DOFS_PER_NODE;
 use crate::error::Error;
@@ -139,14 +140,23 @@ pub fn write_modal_figures(
     analysis: &ModalAnalysis,
     n: usize,
 ) -> Result<Vec<(String, String)>, Error> {
-    let mut figures = Vec::new();
-    for (mode, shape) in analysis.result.modes.iter().zip(&analysis.shapes).take(n) {
-        let title = mode_title(mode);
-        let stem = format!("mode_{}", mode.mode);
-        mode_shape_figure(dir, &stem, &analysis.mesh, shape, &title)?;
-        figures.push((title, format!("{stem}.png")));
-    }
-    Ok(figures)
+    let pairs: Vec<_> = analysis
+        .result
+        .modes
+        .iter()
+        .zip(&analysis.shapes)
+        .take(n)
+        .collect();
+    // Figures of a large mesh take a while each, and they are independent.
+    pairs
+        .into_par_iter()
+        .map(|(mode, shape)| {
+            let title = mode_title(mode);
+            let stem = format!("mode_{}", mode.mode);
+            mode_shape_figure(dir, &stem, &analysis.mesh, shape, &title)?;
+            Ok((title, format!("{stem}.png")))
+        })
+        .collect()
 }
 
 /// "Mode 2 — f = 12.346 Hz, ζ = 2.00 %" (ζ = 0 reads "0 (undamped)"), or the rigid-body
@@ -209,7 +219,7 @@ pub fn heatmap(
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// Something drawable at any pixel scale `px` (1 for SVG, [`SUPERSAMPLE`] for the PNG pass).
-trait Figure {
+trait Figure: Sync {
     /// Size at scale 1, pixels.
     fn size(&self) -> (u32, u32);
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, px: f64) -> DrawResult<DB>;
@@ -259,19 +269,32 @@ fn save<F: Figure>(dir: &Path, stem: &str, figure: &F) -> Result<(), Error> {
         path: dir.display().to_string(),
         source,
     })?;
-    let (w, h) = figure.size();
 
+    // The vector and the raster pass are independent: drawn side by side.
+    let (svg_written, png_written) = rayon::join(
+        || write_svg(&svg_path, figure),
+        || write_png(dir, stem, &png_path, figure),
+    );
+    svg_written?;
+    png_written
+}
+
+fn write_svg<F: Figure>(svg_path: &Path, figure: &F) -> Result<(), Error> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, figure.size()).into_drawing_area();
         let drawn = root
             .fill(&WHITE)
             .and_then(|_| figure.draw(&root, 1.0))
             .and_then(|_| root.present());
-        drawn.map_err(|e| plot_error(&svg_path, e))?;
+        drawn.map_err(|e| plot_error(svg_path, e))?;
     }
-    write_atomic(&svg_path, svg.as_bytes())?;
+    write_atomic(svg_path, svg.as_bytes())
+}
 
+/// Drawn at [`SUPERSAMPLE`] times the size and box-filtered down, for anti-aliased edges.
+fn write_png<F: Figure>(dir: &Path, stem: &str, png_path: &Path, figure: &F) -> Result<(), Error> {
+    let (w, h) = figure.size();
     let (sw, sh) = (w * SUPERSAMPLE, h * SUPERSAMPLE);
     let mut big = vec![255u8; sw as usize * sh as usize * 3];
     {
@@ -279,7 +302,7 @@ fn save<F: Figure>(dir: &Path, stem: &str, figure: &F) -> Result<(), Error> {
         let drawn = figure
             .draw(&root, SUPERSAMPLE as f64)
             .and_then(|_| root.present());
-        drawn.map_err(|e| plot_error(&png_path, e))?;
+        drawn.map_err(|e| plot_error(png_path, e))?;
     }
     let small = downsample(&big, sw as usize, sh as usize, SUPERSAMPLE as usize);
     let file_name = format!("{stem}.png");
@@ -291,11 +314,11 @@ fn save<F: Figure>(dir: &Path, stem: &str, figure: &F) -> Result<(), Error> {
             .map_err(|e| e.to_string())?;
         backend.present().map_err(|e| e.to_string())?;
         drop(backend);
-        fs::rename(&tmp, &png_path).map_err(|e| e.to_string())
+        fs::rename(&tmp, png_path).map_err(|e| e.to_string())
     })();
     if let Err(e) = written {
         let _ = fs::remove_file(&tmp);
-        return Err(plot_error(&png_path, e));
+        return Err(plot_error(png_path, e));
     }
     Ok(())
 }

@@ -21,6 +21,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use crate::element::DOFS_PER_NODE;
 use crate::error::Error;
 use crate::mesh::Mesh;
@@ -47,6 +49,42 @@ pub fn write_modes_vtu(
     validate(mesh, shapes, frequencies_hz).map_err(|m| fail("modes.vtu", m))?;
 
     let geometry = geometry_xml(mesh);
+    // The combined file and the per-mode files are independent: written side by side.
+    let (all_written, modes_written) = rayon::join(
+        || write_all_modes(dir, mesh, shapes, frequencies_hz, &geometry),
+        || {
+            shapes
+                .par_iter()
+                .zip(frequencies_hz)
+                .enumerate()
+                .try_for_each(|(i, (shape, &f))| write_one_mode(dir, mesh, i, shape, f, &geometry))
+        },
+    );
+    all_written?;
+    modes_written?;
+
+    // The collection last: it never names a file that is not there yet.
+    let mut pvd = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for i in 1..=shapes.len() {
+        let _ = writeln!(
+            pvd,
+            "    <DataSet timestep=\"{i}\" group=\"\" part=\"0\" file=\"mode_{i}.vtu\"/>"
+        );
+    }
+    pvd.push_str("  </Collection>\n</VTKFile>\n");
+    write_atomic(&dir.join("modes.pvd"), pvd.as_bytes())
+}
+
+/// `modes.vtu`: every mode as a pair of point arrays.
+fn write_all_modes(
+    dir: &Path,
+    mesh: &Mesh,
+    shapes: &[Vec<f64>],
+    frequencies_hz: &[f64],
+    geometry: &str,
+) -> Result<(), Error> {
     let mut all = String::new();
     header(&mut all);
     all.push_str("    <FieldData>\n");
@@ -68,49 +106,43 @@ pub fn write_modes_vtu(
         float_array(&mut all, &format!("{name}_rotation"), 3, nodal(shape, 3), 8);
     }
     all.push_str("      </PointData>\n");
-    all.push_str(&geometry);
+    all.push_str(geometry);
     footer(&mut all);
 
-    for (i, (shape, f)) in shapes.iter().zip(frequencies_hz).enumerate() {
-        let mut s = String::new();
-        header(&mut s);
-        s.push_str("    <FieldData>\n");
-        let _ = writeln!(
-            s,
-            "      <DataArray type=\"Int32\" Name=\"mode\" NumberOfTuples=\"1\" format=\"ascii\">{}</DataArray>",
-            i + 1
-        );
-        field_array(&mut s, "frequency_hz", &[*f]);
-        s.push_str("    </FieldData>\n");
-        piece_open(&mut s, mesh);
-        s.push_str(
-            "      <PointData Vectors=\"displacement\" Scalars=\"displacement_magnitude\">\n",
-        );
-        float_array(&mut s, "displacement", 3, nodal(shape, 0), 8);
-        float_array(&mut s, "rotation", 3, nodal(shape, 3), 8);
-        let magnitude = shape
-            .chunks_exact(DOFS_PER_NODE)
-            .map(|u| (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt());
-        float_array(&mut s, "displacement_magnitude", 1, magnitude, 8);
-        s.push_str("      </PointData>\n");
-        s.push_str(&geometry);
-        footer(&mut s);
-        write_atomic(&dir.join(format!("mode_{}.vtu", i + 1)), s.as_bytes())?;
-    }
-    write_atomic(&dir.join("modes.vtu"), all.as_bytes())?;
+    write_atomic(&dir.join("modes.vtu"), all.as_bytes())
+}
 
-    // The collection last: it never names a file that is not there yet.
-    let mut pvd = String::from(
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+/// `mode_<i + 1>.vtu`.
+fn write_one_mode(
+    dir: &Path,
+    mesh: &Mesh,
+    i: usize,
+    shape: &[f64],
+    f: f64,
+    geometry: &str,
+) -> Result<(), Error> {
+    let mut s = String::new();
+    header(&mut s);
+    s.push_str("    <FieldData>\n");
+    let _ = writeln!(
+        s,
+        "      <DataArray type=\"Int32\" Name=\"mode\" NumberOfTuples=\"1\" format=\"ascii\">{}</DataArray>",
+        i + 1
     );
-    for i in 1..=shapes.len() {
-        let _ = writeln!(
-            pvd,
-            "    <DataSet timestep=\"{i}\" group=\"\" part=\"0\" file=\"mode_{i}.vtu\"/>"
-        );
-    }
-    pvd.push_str("  </Collection>\n</VTKFile>\n");
-    write_atomic(&dir.join("modes.pvd"), pvd.as_bytes())
+    field_array(&mut s, "frequency_hz", &[f]);
+    s.push_str("    </FieldData>\n");
+    piece_open(&mut s, mesh);
+    s.push_str("      <PointData Vectors=\"displacement\" Scalars=\"displacement_magnitude\">\n");
+    float_array(&mut s, "displacement", 3, nodal(shape, 0), 8);
+    float_array(&mut s, "rotation", 3, nodal(shape, 3), 8);
+    let magnitude = shape
+        .chunks_exact(DOFS_PER_NODE)
+        .map(|u| (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt());
+    float_array(&mut s, "displacement_magnitude", 1, magnitude, 8);
+    s.push_str("      </PointData>\n");
+    s.push_str(geometry);
+    footer(&mut s);
+    write_atomic(&dir.join(format!("mode_{}.vtu", i + 1)), s.as_bytes())
 }
 
 fn validate(mesh: &Mesh, shapes: &[Vec<f64>], frequencies_hz: &[f64]) -> Result<(), String> {
@@ -179,8 +211,7 @@ fn footer(s: &mut String) {
     s.push_str("    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
 }
 
-/// A Float64 DataArray, `per_line` tuples a line. `{:e}` prints the shortest representation
-/// that reads back to the same f64.
+/// A Float64 DataArray, `per_line` tuples a line.
 fn float_array(
     s: &mut String,
     name: &str,
@@ -192,7 +223,7 @@ fn float_array(
         s,
         "        <DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"{components}\" format=\"ascii\">"
     );
-    write_values(s, values.map(|v| format!("{v:e}")), components * per_line);
+    write_values(s, values, components * per_line, push_float);
     s.push_str("        </DataArray>\n");
 }
 
@@ -203,11 +234,28 @@ fn field_array(s: &mut String, name: &str, values: &[f64]) {
         "      <DataArray type=\"Float64\" Name=\"{name}\" NumberOfTuples=\"{}\" format=\"ascii\">",
         values.len()
     );
-    write_values(s, values.iter().map(|v| format!("{v:e}")), 6);
+    write_values(s, values.iter().copied(), 6, push_float);
     s.push_str("      </DataArray>\n");
 }
 
-fn write_values(s: &mut String, values: impl Iterator<Item = String>, per_line: usize) {
+/// Shortest decimal that reads back to the same f64 (Ryū; e.g. `0.25`, `-1.5e-7`): exact,
+/// and without the allocation per value of `format!`, which dominated the writing of large
+/// meshes.
+fn push_float(s: &mut String, v: f64) {
+    s.push_str(ryu::Buffer::new().format_finite(v));
+}
+
+fn push_integer(s: &mut String, v: impl std::fmt::Display) {
+    let _ = write!(s, "{v}");
+}
+
+/// Values separated by spaces, `per_line` a line, indented for a DataArray.
+fn write_values<T>(
+    s: &mut String,
+    values: impl Iterator<Item = T>,
+    per_line: usize,
+    push: impl Fn(&mut String, T),
+) {
     let mut count = 0;
     for v in values {
         if count % per_line == 0 {
@@ -218,7 +266,7 @@ fn write_values(s: &mut String, values: impl Iterator<Item = String>, per_line: 
         } else {
             s.push(' ');
         }
-        s.push_str(&v);
+        push(s, v);
         count += 1;
     }
     if count > 0 {
@@ -233,10 +281,11 @@ fn geometry_xml(mesh: &Mesh) -> String {
     s.push_str("        <DataArray type=\"Int32\" Name=\"element_kind\" format=\"ascii\">\n");
     write_values(
         &mut s,
-        std::iter::repeat("0".to_string())
+        std::iter::repeat(0)
             .take(mesh.beams.len())
-            .chain(std::iter::repeat("1".to_string()).take(mesh.shells.len())),
+            .chain(std::iter::repeat(1).take(mesh.shells.len())),
         24,
+        push_integer,
     );
     s.push_str("        </DataArray>\n");
     s.push_str("        <DataArray type=\"Int32\" Name=\"feature\" format=\"ascii\">\n");
@@ -244,9 +293,10 @@ fn geometry_xml(mesh: &Mesh) -> String {
         &mut s,
         mesh.beams
             .iter()
-            .map(|b| b.line.to_string())
-            .chain(mesh.shells.iter().map(|q| q.patch.to_string())),
+            .map(|b| b.line)
+            .chain(mesh.shells.iter().map(|q| q.patch)),
         24,
+        push_integer,
     );
     s.push_str("        </DataArray>\n");
     s.push_str("      </CellData>\n");
@@ -268,24 +318,25 @@ fn geometry_xml(mesh: &Mesh) -> String {
         mesh.beams
             .iter()
             .flat_map(|b| b.nodes)
-            .chain(mesh.shells.iter().flat_map(|q| q.nodes))
-            .map(|i| i.to_string()),
+            .chain(mesh.shells.iter().flat_map(|q| q.nodes)),
         16,
+        push_integer,
     );
     s.push_str("        </DataArray>\n");
     s.push_str("        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
     let offsets = (1..=mesh.beams.len())
         .map(|k| 2 * k)
         .chain((1..=mesh.shells.len()).map(|k| 2 * mesh.beams.len() + 4 * k));
-    write_values(&mut s, offsets.map(|o| o.to_string()), 16);
+    write_values(&mut s, offsets, 16, push_integer);
     s.push_str("        </DataArray>\n");
     s.push_str("        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
     write_values(
         &mut s,
-        std::iter::repeat(VTK_LINE.to_string())
+        std::iter::repeat(VTK_LINE)
             .take(mesh.beams.len())
-            .chain(std::iter::repeat(VTK_QUAD.to_string()).take(mesh.shells.len())),
+            .chain(std::iter::repeat(VTK_QUAD).take(mesh.shells.len())),
         24,
+        push_integer,
     );
     s.push_str("        </DataArray>\n");
     s.push_str("      </Cells>\n");
@@ -344,8 +395,14 @@ mod tests {
         assert_eq!(array("types"), "3 9");
         assert_eq!(array("element_kind"), "0 1");
         // Node 1 translations are shape[6..9], rotations shape[9..12].
-        assert!(array("mode_1").starts_with("0e0 5e-1 1e0 3e0 3.5e0 4e0"));
-        assert!(array("mode_1_rotation").starts_with("1.5e0 2e0 2.5e0 4.5e0"));
+        let numbers = |name: &str| -> Vec<f64> {
+            array(name)
+                .split(' ')
+                .map(|v| v.parse().expect("a number"))
+                .collect()
+        };
+        assert_eq!(numbers("mode_1")[..6], [0.0, 0.5, 1.0, 3.0, 3.5, 4.0]);
+        assert_eq!(numbers("mode_1_rotation")[..4], [1.5, 2.0, 2.5, 4.5]);
         let one = std::fs::read_to_string(dir.path().join("mode_1.vtu")).unwrap();
         assert!(one.contains("Name=\"frequency_hz\" NumberOfTuples=\"1\""));
     }
