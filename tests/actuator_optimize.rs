@@ -333,6 +333,9 @@ fn the_front_is_feasible_non_dominated_sorted_and_deterministic() {
     let steps = steps.into_inner().expect("lock");
     assert_eq!(steps, (1..=progress_steps(&settings)).collect::<Vec<_>>());
     assert_eq!(a.evaluations, 2 * 100 * 101);
+    // The report states the mutation probability used: Deb's default 1/n for the 4 link
+    // ratios, not a `null` (fuzz finding, fuzz/regressions/crash-a4b4746b…).
+    assert_eq!(a.settings.mutation_probability, Some(0.25));
     assert!(a.front.len() >= 5, "front of {} designs", a.front.len());
     let f = a.front_objectives();
     for (i, d) in a.front.iter().enumerate() {

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{euler_bernoulli_hz, rel, run_dense, Builder, STEEL_E, STEEL_RHO};
+use common::{euler_bernoulli_hz, rel, rigid_count, run_dense, Builder, STEEL_E, STEEL_RHO};
 use flapmodal::design::Design;
 use flapmodal::modal::{self, AnalysisOptions, ModeKind};
 use flapmodal::solve::SolverChoice;
@@ -552,6 +552,32 @@ fn a_damping_anchor_that_overflows_the_coefficients_is_refused() {
         "{err}"
     );
     assert!(err.contains("non-finite"), "{err}");
+}
+
+/// Fuzz reproducer (fuzz/regressions/crash-61b2a941…, `analyze_small`, session 3): a free
+/// beam with a point tied to it twice by rigid links. The dense solver took the six rigid
+/// modes from one pass and returned their round-off eigenvalues (|λ| ≤ 1e-5 against 3.5e5
+/// for the first elastic mode) out of order; every solution is now ascending.
+#[test]
+fn a_free_beam_with_a_doubled_rigid_link_reports_ascending_eigenvalues() {
+    let mut b = Builder::new("fuzz");
+    b.material("m2", 210_000.0, 0.3, 7.85e-6);
+    b.rectangle("s0", 0.01, 0.02);
+    let p0 = b.point([3.0, 1.0, 3.0]);
+    let p1 = b.point([0.0, 3.0, 0.0]);
+    let p2 = b.point([3.0, 3.0, 3.0]);
+    b.beam_of(p2, p1, "s0", "m2", 4, None);
+    b.rigid_link(p0, p2);
+    b.rigid_link(p0, p2);
+    let a = run_dense(&b, 7);
+    let lambdas: Vec<f64> = a.result.modes.iter().map(|m| m.eigenvalue).collect();
+    assert!(
+        lambdas.windows(2).all(|w| w[0] <= w[1]),
+        "not ascending: {lambdas:?}"
+    );
+    // A free body in space: six rigid-body modes, then the first elastic one.
+    assert_eq!(rigid_count(&a), 6);
+    assert!(a.result.modes.iter().all(|m| m.converged));
 }
 
 #[test]

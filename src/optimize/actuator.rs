@@ -1295,7 +1295,7 @@ pub fn optimize_actuator(
     let compromise_index = knee_index(&points).unwrap_or(0);
     let result = ActuatorOptimization {
         requirements: requirements.name.clone(),
-        settings: settings.clone(),
+        settings: settings.resolved(VARIABLE_NAMES.len()),
         variable_names: VARIABLE_NAMES.to_vec(),
         objective_names: OBJECTIVE_NAMES.to_vec(),
         constraint_names: CONSTRAINT_NAMES.to_vec(),

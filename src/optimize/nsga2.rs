@@ -78,6 +78,21 @@ pub const MAX_POPULATION: usize = 100_000;
 pub const MAX_EVALUATIONS: usize = 100_000_000;
 
 impl Nsga2Settings {
+    /// `p_m` as used for `n_variables` variables: the setting, or `1/n` by default.
+    pub fn effective_mutation_probability(&self, n_variables: usize) -> f64 {
+        self.mutation_probability
+            .unwrap_or(1.0 / n_variables.max(1) as f64)
+    }
+
+    /// These settings with every default resolved for `n_variables` variables, as a report
+    /// should state them.
+    pub fn resolved(&self, n_variables: usize) -> Self {
+        Self {
+            mutation_probability: Some(self.effective_mutation_probability(n_variables)),
+            ..self.clone()
+        }
+    }
+
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), OptimizeError> {
         if self.population < 4 || self.population % 2 != 0 {
@@ -421,9 +436,7 @@ pub fn nsga2<P: Problem + ?Sized>(
     settings.validate()?;
     let spec = ProblemSpec::new(problem)?;
     let n_variables = spec.bounds.len();
-    let mutation_probability = settings
-        .mutation_probability
-        .unwrap_or(1.0 / n_variables as f64);
+    let mutation_probability = settings.effective_mutation_probability(n_variables);
     let population_size = settings.population;
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
 

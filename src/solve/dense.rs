@@ -180,6 +180,12 @@ fn finish(
     vectors: Mat<f64>,
     sigma: f64,
 ) -> EigenSolution {
+    // Ascending, as promised: clusters picked from two passes, or a near-zero cluster whose
+    // values are round-off about 0, need not come out in order.
+    let mut order: Vec<usize> = (0..eigenvalues.len()).collect();
+    order.sort_by(|&a, &b| eigenvalues[a].total_cmp(&eigenvalues[b]));
+    let eigenvalues: Vec<f64> = order.iter().map(|&j| eigenvalues[j]).collect();
+    let vectors = Mat::from_fn(vectors.nrows(), order.len(), |i, j| vectors[(i, order[j])]);
     let residuals = residuals(k, m, &eigenvalues, vectors.as_ref());
     EigenSolution {
         eigenvalues,
