@@ -47,7 +47,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
 }
 
 /// Builds a report directory `parent/name` atomically: `fill` writes into a fresh temporary
-/// directory, which then replaces any previous `parent/name`.
+/// directory, which then replaces any previous `parent/name` in one step — on Linux an atomic
+/// exchange of the two directories (`renameat2(RENAME_EXCHANGE)`), so an interrupted run
+/// leaves either the previous report or the new one, never neither. Where the exchange is not
+/// available (another OS, or a file system without it) the previous report is moved aside
+/// first, and restored if the new one cannot be moved in.
 pub fn write_report_dir(
     parent: &Path,
     name: &str,
@@ -67,6 +71,11 @@ pub fn write_report_dir(
         let _ = fs::remove_dir_all(&staging);
         return Err(e);
     }
+    if target.exists() && exchange(&staging, &target) {
+        // `staging` now holds the previous report.
+        let _ = fs::remove_dir_all(&staging);
+        return Ok(target);
+    }
     let old = parent.join(format!(".{name}.old-{pid}"));
     if target.exists() {
         fs::rename(&target, &old).map_err(werr(&target))?;
@@ -83,6 +92,18 @@ pub fn write_report_dir(
     }
     let _ = fs::remove_dir_all(&old);
     Ok(target)
+}
+
+/// Atomically swaps two existing paths; `false` where the system cannot.
+#[cfg(any(target_os = "linux", target_os = "android"))]
+fn exchange(a: &Path, b: &Path) -> bool {
+    use rustix::fs::{renameat_with, RenameFlags, CWD};
+    renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE).is_ok()
+}
+
+#[cfg(not(any(target_os = "linux", target_os = "android")))]
+fn exchange(_: &Path, _: &Path) -> bool {
+    false
 }
 
 /// Pretty JSON of any serialisable report, with a trailing newline.
@@ -451,4 +472,61 @@ pub fn sweep_table(sw: &Sweep) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(dir)
+            .expect("read_dir")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn a_report_directory_is_replaced_whole_and_nothing_is_left_behind() {
+        let tmp = tempfile::tempdir().expect("tempdir");
+        let write = |file: &str| {
+            write_report_dir(tmp.path(), "r", |dir| {
+                write_atomic(&dir.join(file), file.as_bytes())
+            })
+            .expect("report written")
+        };
+        let target = write("first.txt");
+        assert_eq!(entries(&target), ["first.txt"]);
+        write("second.txt");
+        assert_eq!(entries(&target), ["second.txt"], "the old files are gone");
+        assert_eq!(
+            entries(tmp.path()),
+            ["r"],
+            "no staging or old directory left"
+        );
+        // A failing fill leaves the previous report untouched.
+        let failed = write_report_dir(tmp.path(), "r", |_| {
+            Err(Error::invalid("x", "y", "fill failed"))
+        });
+        assert!(failed.is_err());
+        assert_eq!(entries(&target), ["second.txt"]);
+        assert_eq!(entries(tmp.path()), ["r"]);
+    }
+
+    #[cfg(any(target_os = "linux", target_os = "android"))]
+    #[test]
+    fn exchange_swaps_two_directories_in_one_step() {
+        // tmpfs, ext4, xfs and btrfs support RENAME_EXCHANGE; the test directory lives on one
+        // of them here.
+        let tmp = tempfile::tempdir().expect("tempdir");
+        let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+        for (d, f) in [(&a, "in_a"), (&b, "in_b")] {
+            fs::create_dir(d).expect("mkdir");
+            fs::write(d.join(f), f).expect("write");
+        }
+        assert!(exchange(&a, &b));
+        assert_eq!(entries(&a), ["in_b"]);
+        assert_eq!(entries(&b), ["in_a"]);
+    }
 }
