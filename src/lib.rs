@@ -35,6 +35,7 @@ pub mod error;
 pub mod export;
 pub mod material;
 pub mod mechanism;
+pub mod memory;
 pub mod mesh;
 pub mod modal;
 pub mod optimize;

@@ -80,6 +80,7 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
                 .collect()
         })
         .collect();
+    // K and M on this pattern, and their compressed copies (at most as large again).
     let mut kb = NodeBlockMatrix::new(
         mesh.node_count(),
         mesh.beams
@@ -87,7 +88,20 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             .map(|b| b.nodes.as_slice())
             .chain(mesh.shells.iter().map(|s| s.nodes.as_slice()))
             .chain(spring_nodes.iter().map(|v| v.as_slice())),
-    );
+        4,
+    )
+    .map_err(|(needed, available)| {
+        Error::invalid(
+            file,
+            if mesh.shells.is_empty() { "beams" } else { "shells" },
+            format!(
+                "the mesh of {} nodes needs about {} for its stiffness and mass matrices, but only {} of memory is available: use fewer elements",
+                mesh.node_count(),
+                crate::memory::format_bytes(needed),
+                crate::memory::format_bytes(available)
+            ),
+        )
+    })?;
     let mut mb = kb.zeros_like();
 
     for batch in (0..mesh.beams.len())

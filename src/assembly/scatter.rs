@@ -34,8 +34,14 @@ pub struct NodeBlockMatrix {
 
 impl NodeBlockMatrix {
     /// Empty (all-zero) matrix whose pattern couples every pair of nodes within each group
-    /// (an element's or a spring's nodes); every node couples to itself.
-    pub fn new<'a>(nodes: usize, groups: impl IntoIterator<Item = &'a [usize]>) -> Self {
+    /// (an element's or a spring's nodes); every node couples to itself. `Err((needed,
+    /// available))` in bytes, before the values are allocated, when `copies` matrices of this
+    /// pattern would not fit in the memory the system has left ([`crate::memory`]).
+    pub fn new<'a>(
+        nodes: usize,
+        groups: impl IntoIterator<Item = &'a [usize]>,
+        copies: u64,
+    ) -> Result<Self, (u64, u64)> {
         let mut lists: Vec<Vec<usize>> = (0..nodes).map(|j| vec![j]).collect();
         for group in groups {
             for &j in group {
@@ -51,12 +57,17 @@ impl NodeBlockMatrix {
             adjacent.extend_from_slice(&list);
             start.push(adjacent.len());
         }
+        let bytes = (adjacent.len() * B * B * std::mem::size_of::<f64>()) as u64;
+        crate::memory::check(
+            bytes.saturating_mul(copies),
+            crate::memory::available_bytes(),
+        )?;
         let values = vec![0.0; adjacent.len() * B * B];
-        Self {
+        Ok(Self {
             start,
             adjacent,
             values,
-        }
+        })
     }
 
     /// Same pattern, all values zero.
@@ -233,7 +244,8 @@ mod tests {
         // Three overlapping "elements" on 4 nodes, with deterministic pseudo-random entries
         // and structural zeros; the reference is sprs' triplet summation.
         let groups: Vec<Vec<usize>> = vec![vec![0, 2], vec![2, 3, 1], vec![3, 0]];
-        let mut block = NodeBlockMatrix::new(4, groups.iter().map(|g| g.as_slice()));
+        let mut block =
+            NodeBlockMatrix::new(4, groups.iter().map(|g| g.as_slice()), 1).expect("fits");
         let mut tri = TriMat::new((24, 24));
         let mut seed = 7u64;
         for g in &groups {

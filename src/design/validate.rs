@@ -20,6 +20,9 @@ pub const MAX_LENGTH: f64 = 1e7;
 
 /// Largest number of elements a design may ask for. A 300k-DOF shell model has 50k elements;
 /// this leaves room for large sparse runs while refusing absurd requests before any allocation.
+/// Models below it that still do not fit the machine (about 1.4 GB at 300k DOF, growing a
+/// little faster than the DOF count) are refused by assembly and by the sparse solver before
+/// their large allocations, against the memory the system has left ([`crate::memory`]).
 pub const MAX_ELEMENTS: usize = 2_000_000;
 /// Largest number of modes a design may ask for.
 pub const MAX_MODES: usize = 2_000;

@@ -94,6 +94,11 @@ pub enum SolveError {
     NonFinite,
     #[error("invalid input: {0}")]
     InvalidInput(String),
+    #[error("the sparse factorization and Krylov basis need about {}, but only {} of memory is available: use fewer elements", crate::memory::format_bytes(*needed_bytes), crate::memory::format_bytes(*available_bytes))]
+    OutOfMemory {
+        needed_bytes: u64,
+        available_bytes: u64,
+    },
 }
 
 use faer::sparse::SparseColMatRef;

@@ -189,6 +189,20 @@ pub fn solve_sparse_with(
             available,
         });
     }
+    // The numeric factor (L, or L and D) and the Krylov basis with its work blocks are the
+    // large allocations still to come: refuse now if they cannot fit.
+    let block_guess = settings.block_size.unwrap_or(8).max(1);
+    let basis_guess = settings
+        .max_basis
+        .unwrap_or_else(|| default_basis(options.modes + EXTRA_PAIRS, block_guess));
+    let needed =
+        8 * (pencil.factor_len() as u64 + n as u64 * (basis_guess + 4 * block_guess) as u64);
+    crate::memory::check(needed, crate::memory::available_bytes()).map_err(
+        |(needed_bytes, available_bytes)| SolveError::OutOfMemory {
+            needed_bytes,
+            available_bytes,
+        },
+    )?;
     let scale = pencil.spectral_scale();
     let default_shift = -super::DEFAULT_SHIFT_FRACTION * scale;
     pencil.check_unsupported_dofs(options.shift.unwrap_or(default_shift))?;
