@@ -4,7 +4,7 @@
 //!
 //! The budget is `MemAvailable` of `/proc/meminfo` (Linux: free memory plus reclaimable
 //! caches). Where it cannot be read the check passes: the limits of
-//! [`crate::design::validate`] still refuse absurd sizes up front.
+//! [`crate::design::MAX_ELEMENTS`] and [`crate::design::MAX_MODES`] still refuse absurd sizes up front.
 
 /// Bytes the system can still give this process, if known.
 pub fn available_bytes() -> Option<u64> {

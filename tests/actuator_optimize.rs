@@ -572,6 +572,14 @@ fn requirement_errors_name_the_bad_key() {
         "transmission_angle_band_deg"
     );
     assert_eq!(bad_path(with(|v| v["name"] = "a/b".into())), "name");
+    // Fuzz reproducer (fuzz/regressions/crash-807c4318…): 7.5e168 Hz squared past double
+    // range in the rocker-velocity statistics (a NaN in the report); at most 1e5 Hz.
+    assert_eq!(
+        bad_path(with(
+            |v| v["flapping_frequency_hz"] = 7.547_924_849_807_02e168.into()
+        )),
+        "flapping_frequency_hz"
+    );
     assert_eq!(
         bad_path(with(
             |v| v["template"]["links"]["crank"]["section"] = "nope".into()

@@ -749,6 +749,15 @@ fn error_classes_name_the_file_and_the_key_path() {
     let mut v = act.clone();
     v["actuator"]["wing"]["elements"] = json!([0, 6]);
     cases.push(("wing-zero.json", v, vec!["actuator.wing.elements"]));
+    // Fuzz finding (requirements, session 3): a flapping frequency of 7.5e168 Hz overflowed
+    // the rocker-velocity variance; designs and requirements stop at 1e5 Hz.
+    let mut v = act.clone();
+    v["actuator"]["flapping_frequency_hz"] = json!(7.5e168);
+    cases.push((
+        "fast.json",
+        v,
+        vec!["actuator.flapping_frequency_hz", "1e5"],
+    ));
     for (file, v, names) in &cases {
         let p = write_json(tmp.path(), file, v);
         let o = run(&["analyze", s(&p), "--out", s(&out)], &[]);

@@ -334,6 +334,17 @@ impl Design {
         c("rocker", act.rocker)?;
         c("ground", act.ground)?;
         c("flapping_frequency_hz", act.flapping_frequency_hz)?;
+        if act.flapping_frequency_hz > super::MAX_FLAPPING_FREQUENCY_HZ {
+            return Err(Error::invalid(
+                file,
+                "actuator.flapping_frequency_hz",
+                format!(
+                    "must be at most {:e} Hz, found {}",
+                    super::MAX_FLAPPING_FREQUENCY_HZ,
+                    act.flapping_frequency_hz
+                ),
+            ));
+        }
         c("compliant_segment.length", act.compliant_segment.length)?;
         c("compliant_segment.gamma", act.compliant_segment.gamma)?;
         c(

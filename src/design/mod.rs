@@ -14,7 +14,7 @@
 pub mod actuator;
 mod validate;
 
-pub use validate::{COINCIDENCE_TOLERANCE, MAX_ELEMENTS, MAX_MODES};
+pub use validate::{COINCIDENCE_TOLERANCE, MAX_ELEMENTS, MAX_FLAPPING_FREQUENCY_HZ, MAX_MODES};
 
 use std::collections::BTreeMap;
 use std::path::Path;

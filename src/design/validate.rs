@@ -24,6 +24,11 @@ pub const MAX_LENGTH: f64 = 1e7;
 /// little faster than the DOF count) are refused by assembly and by the sparse solver before
 /// their large allocations, against the memory the system has left ([`crate::memory`]).
 pub const MAX_ELEMENTS: usize = 2_000_000;
+/// Largest flapping (crank) frequency accepted, Hz. Insect wings beat below about 1 kHz; the
+/// bound keeps the crank speed, the rocker's angular velocity and its variance far inside
+/// double range (a fuzzed 7.5e168 Hz squared past it and put a NaN in the report).
+pub const MAX_FLAPPING_FREQUENCY_HZ: f64 = 1e5;
+
 /// Largest number of modes a design may ask for.
 pub const MAX_MODES: usize = 2_000;
 

@@ -307,6 +307,16 @@ impl Requirements {
         )?;
         positive("ground", self.ground)?;
         positive("flapping_frequency_hz", self.flapping_frequency_hz)?;
+        let max_hz = crate::design::MAX_FLAPPING_FREQUENCY_HZ;
+        if self.flapping_frequency_hz > max_hz {
+            return Err(err(
+                "flapping_frequency_hz",
+                format!(
+                    "must be at most {max_hz:e} Hz, found {}",
+                    self.flapping_frequency_hz
+                ),
+            ));
+        }
         let [lo, hi] = self.transmission_angle_band_deg;
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < 90.0 && hi > 90.0 && hi < 180.0) {
             return Err(err(
