@@ -13,7 +13,8 @@
 //! real FV16 plate (MITC4, mesh and assembly timed too) at those divisions;
 //! `SPARSE_BENCH_BASELINE_DOFS=0` skips the faer comparison; `SPARSE_BENCH_THREADS=2` uses
 //! two threads; `SPARSE_BENCH_BLOCK`, `SPARSE_BENCH_BASIS` override the block size and basis;
-//! `SPARSE_BENCH_CROSSOVER=4,6,8` times dense against sparse on the plate at those divisions.
+//! `SPARSE_BENCH_CROSSOVER=4,6,8` times dense against sparse on the plate at those divisions;
+//! `SPARSE_BENCH_OVERLAP=1` runs the Sturm factorization beside the iteration (opt-in).
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -184,6 +185,7 @@ fn main() {
         threads,
         block_size: block,
         max_basis: basis,
+        overlap_sturm: std::env::var("SPARSE_BENCH_OVERLAP").is_ok_and(|v| v == "1"),
         ..Default::default()
     };
     let options = EigenOptions {

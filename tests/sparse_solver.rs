@@ -252,6 +252,31 @@ fn block_smaller_than_the_rigid_multiplicity_still_finds_all_six() {
 }
 
 #[test]
+fn the_overlapped_sturm_count_gives_the_same_solution() {
+    // The Sturm factorization beside the iteration changes when the count runs, not what the
+    // iteration computes: same pairs, bit for bit, and the same passed check, on a clamped
+    // grid (closed-form spectrum, 20 × 18, 2,160 DOFs) and on the free one (six λ = 0).
+    for support in [GridSupport::ClampedEdge, GridSupport::Free] {
+        let g = grid(20, 18, support);
+        let (k, m) = pencil(&g, false);
+        let run = |overlap_sturm| {
+            let settings = SparseSolverSettings {
+                overlap_sturm,
+                ..Default::default()
+            };
+            solve_sparse_with(k.as_ref(), m.as_ref(), &options(10, None), &settings)
+                .unwrap()
+                .0
+        };
+        let (plain, overlapped) = (run(false), run(true));
+        assert_eq!(plain.eigenvalues, overlapped.eigenvalues);
+        assert_eq!(plain.residuals, overlapped.residuals);
+        assert_eq!(plain.sturm_check, SturmCheck::Passed);
+        assert_eq!(overlapped.sturm_check, SturmCheck::Passed);
+    }
+}
+
+#[test]
 fn square_free_grid_with_double_eigenvalues() {
     // Free square grid with equal sides: αx = αy families give double eigenvalues (x ↔ y
     // symmetry). 11 × 11 elements, lx = ly, 864 DOFs.

@@ -37,7 +37,8 @@
 //!    `K − σM` is definite), placed from Ritz values converged to 10⁻⁴ (a cluster at the edge
 //!    is found before the tight iteration); the count must equal the converged eigenvalues
 //!    between the fences. The count factorization runs after the Krylov basis and the factor
-//!    of `K − σM` are freed: one factor in memory at a time. A count above it (a skipped mode)
+//!    of `K − σM` are freed: one factor in memory at a time (or, opt-in, beside the final
+//!    iteration: [`SparseSolverSettings::overlap_sturm`]). A count above it (a skipped mode)
 //!    repeats the solve with a larger block; a cluster running past the converged pairs
 //!    converges more pairs first.
 
@@ -86,6 +87,13 @@ pub struct SparseSolverSettings {
     /// the iteration, once the Krylov basis and the first factor are freed (peak memory: one
     /// factor).
     pub threads: usize,
+    /// Run the Sturm-count factorization on a second thread while the iteration converges
+    /// (default off). Taken only with a second core and a memory budget
+    /// ([`crate::memory`]) that holds both factors. Measured on the FV16 plate 129 × 129
+    /// (100,620 DOF, `SPARSE_BENCH_OVERLAP`, benches/sparse_eigen.rs, one quiet run): 1.64 s
+    /// against 1.87 s, but 345 against 219 MiB solver peak — both threads stream a factor
+    /// from memory, so each slows the other; not worth 60 % more memory by default.
+    pub overlap_sturm: bool,
 }
 
 impl Default for SparseSolverSettings {
@@ -99,6 +107,7 @@ impl Default for SparseSolverSettings {
             // 2.6–5.0 s — the block solves are bound by streaming the factor from memory, and a
             // second thread only competes for it.
             threads: 1,
+            overlap_sturm: false,
         }
     }
 }
@@ -272,6 +281,13 @@ pub fn solve_sparse_with(
                 max_restarts: settings.max_restarts,
                 threads: settings.threads.max(1),
                 more_pairs_possible: wanted < available,
+                overlap_sturm: settings.overlap_sturm
+                    && std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2)
+                    && crate::memory::check(
+                        16 * pencil.factor_len() as u64,
+                        crate::memory::available_bytes(),
+                    )
+                    .is_ok(),
             };
             if factor.is_none() {
                 // Freed by the previous attempt's Sturm count: factor again at the same shift.
@@ -476,6 +492,8 @@ struct LanczosSetup {
     threads: usize,
     /// More pairs than `wanted` exist (a cluster at the end can be extended).
     more_pairs_possible: bool,
+    /// Sturm factorization concurrently with the final iteration.
+    overlap_sturm: bool,
 }
 
 /// Lanczos to [`FENCE_TOLERANCE`], Sturm fences from those estimates (their factorization on a
@@ -521,19 +539,39 @@ fn krylov_solve(
     if !fences.in_gaps && setup.more_pairs_possible {
         return Ok(KrylovOutcome::NoGap);
     }
-    let candidates = match converge(&mut lanczos, &op, setup, search, report) {
+    let (converged, counts) = if setup.overlap_sturm {
+        // The fences are known: count on a second thread while the iteration converges.
+        std::thread::scope(|scope| {
+            let counting = scope.spawn(|| {
+                let t = Instant::now();
+                (sturm_counts(pencil, &fences), t.elapsed())
+            });
+            let converged = converge(&mut lanczos, &op, setup, search, report);
+            let (counts, elapsed) = counting
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            report.sturm += elapsed;
+            (converged, Some(counts))
+        })
+    } else {
+        (converge(&mut lanczos, &op, setup, search, report), None)
+    };
+    let candidates = match converged {
         Ok(c) => c,
         Err(e @ SolveError::NotConverged(_)) => return Ok(KrylovOutcome::Stalled(e)),
         Err(e) => return Err(e),
     };
-    // Peak memory: the Sturm factorization runs after the Krylov basis and the factor of
-    // K − σM are freed, so at most one factor is alive at a time (a retry factors again).
+    // Without the overlap the Sturm factorization runs after the Krylov basis and the factor
+    // of K − σM are freed, so at most one factor is alive at a time (a retry factors again).
     drop(lanczos);
     drop(op);
     *factor_slot = None;
-    let t = Instant::now();
-    let counts = sturm_counts(pencil, &fences);
-    report.sturm += t.elapsed();
+    let counts = counts.unwrap_or_else(|| {
+        let t = Instant::now();
+        let counts = sturm_counts(pencil, &fences);
+        report.sturm += t.elapsed();
+        counts
+    });
     let outcome = judge_sturm(&candidates.lambda, &fences, counts);
     Ok(KrylovOutcome::Done(candidates, outcome))
 }
