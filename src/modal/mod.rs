@@ -32,6 +32,7 @@ pub mod sweep;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 
+use rayon::prelude::*;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -301,17 +302,24 @@ pub fn analyze(
             r[node * DOFS_PER_NODE + d] = 1.0;
         }
     }
-    let m_r: [Vec<f64>; 3] = [
-        sp_mul(&system.m_full, &influence[0]),
-        sp_mul(&system.m_full, &influence[1]),
-        sp_mul(&system.m_full, &influence[2]),
-    ];
+    let m_r: [Vec<f64>; 3] = {
+        let mut products = influence
+            .par_iter()
+            .map(|r| sp_mul(&system.m_full, r))
+            .collect::<Vec<_>>()
+            .into_iter();
+        std::array::from_fn(|_| products.next().expect("three directions"))
+    };
     let direction_mass: [f64; 3] = [0, 1, 2].map(|d| dot(&influence[d], &m_r[d]));
     let total_mass = direction_mass[0];
 
-    let mut modes = Vec::with_capacity(solution.eigenvalues.len());
-    let mut shapes = Vec::with_capacity(solution.eigenvalues.len());
-    for (i, &lambda) in solution.eigenvalues.iter().enumerate() {
+    // Modes are independent here: formed in parallel, collected in order (warnings too).
+    let per_mode: Vec<(Mode, Vec<f64>, Vec<String>)> = solution
+        .eigenvalues
+        .par_iter()
+        .enumerate()
+        .map(|(i, &lambda)| {
+        let mut warnings = Vec::new();
         let q: Vec<f64> = (0..solution.eigenvectors.nrows())
             .map(|r| solution.eigenvectors[(r, i)])
             .collect();
@@ -371,7 +379,7 @@ pub fn analyze(
                 i + 1
             ));
         }
-        modes.push(Mode {
+        let mode = Mode {
             mode: i + 1,
             kind,
             frequency_hz: omega / (2.0 * PI),
@@ -395,8 +403,16 @@ pub fn analyze(
             backward_error,
             converged,
             strain_energy_fraction: BTreeMap::new(),
-        });
+        };
+        (mode, shape, warnings)
+        })
+        .collect();
+    let mut modes = Vec::with_capacity(per_mode.len());
+    let mut shapes = Vec::with_capacity(per_mode.len());
+    for (mode, shape, mode_warnings) in per_mode {
+        modes.push(mode);
         shapes.push(shape);
+        warnings.extend(mode_warnings);
     }
     let energies = energy::strain_energy_by_part(design, &mesh, &system.k_full, &shapes, file)?;
     for (mode, e) in modes.iter_mut().zip(&energies) {
