@@ -2,14 +2,14 @@
 //!
 //! Element matrices are formed in parallel (rayon) and scattered in element order into a
 //! node-block sparsity pattern ([`scatter`]), so the assembled matrices do not depend on the
-//! thread count. Both triangles are stored, exact zeros dropped. Point masses add translational mass and optional rotary inertia; springs add
-//! `k n nᵀ` blocks on translations or rotations. Supports, joints and rigid links are then
+//! thread count. Both triangles are stored, exact zeros dropped. Point masses add
+//! translational mass and optional rotary inertia; springs add `k n nᵀ` blocks on translations or rotations. Supports, joints and rigid links are then
 //! eliminated exactly ([`constraints`]) to give the reduced `Tᵀ K T`, `Tᵀ M T`.
 
 pub mod constraints;
 pub mod scatter;
 
-use nalgebra::Vector3;
+use nalgebra::{SMatrix, Vector3};
 use rayon::prelude::*;
 use sprs::CsMat;
 
@@ -67,6 +67,39 @@ impl SectionSpec {
 /// held in element matrices while keeping the sum independent of the thread count.
 const ELEMENT_BATCH: usize = 4096;
 
+/// Forms the stiffness and mass of elements `0..count` (`form`) in parallel batches and adds
+/// them to `kb` and `mb` on the element's nodes (`nodes`), in element order.
+fn scatter_elements<'m, const N: usize>(
+    kb: &mut NodeBlockMatrix,
+    mb: &mut NodeBlockMatrix,
+    count: usize,
+    nodes: impl Fn(usize) -> &'m [usize] + Sync,
+    form: impl Fn(usize) -> Result<(SMatrix<f64, N, N>, SMatrix<f64, N, N>), Error> + Sync,
+) -> Result<(), Error> {
+    for first in (0..count).step_by(ELEMENT_BATCH) {
+        let batch = first..(first + ELEMENT_BATCH).min(count);
+        let mats: Vec<_> = batch
+            .clone()
+            .into_par_iter()
+            .map(&form)
+            .collect::<Result<_, Error>>()?;
+        // K and M are scattered side by side, each in element order.
+        rayon::join(
+            || {
+                for (i, (k, _)) in batch.clone().zip(&mats) {
+                    kb.add_element(nodes(i), k.as_slice());
+                }
+            },
+            || {
+                for (i, (_, m)) in batch.clone().zip(&mats) {
+                    mb.add_element(nodes(i), m.as_slice());
+                }
+            },
+        );
+    }
+    Ok(())
+}
+
 /// Assembles and constrains a meshed design.
 pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Error> {
     let n = mesh.node_count() * DOFS_PER_NODE;
@@ -104,60 +137,28 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
     })?;
     let mut mb = kb.zeros_like();
 
-    for batch in (0..mesh.beams.len())
-        .collect::<Vec<_>>()
-        .chunks(ELEMENT_BATCH)
-    {
-        let mats: Vec<Result<_, Error>> = batch
-            .par_iter()
-            .map(|&index| {
-                with_beam_element(design, mesh, index, file, |el| {
-                    Ok((el.stiffness()?, el.consistent_mass()?))
-                })
+    scatter_elements(
+        &mut kb,
+        &mut mb,
+        mesh.beams.len(),
+        |i| &mesh.beams[i].nodes,
+        |i| {
+            with_beam_element(design, mesh, i, file, |el| {
+                Ok((el.stiffness()?, el.consistent_mass()?))
             })
-            .collect();
-        let mats = mats.into_iter().collect::<Result<Vec<_>, Error>>()?;
-        // K and M are scattered side by side, each in element order.
-        rayon::join(
-            || {
-                for (&index, (k, _)) in batch.iter().zip(&mats) {
-                    kb.add_element(&mesh.beams[index].nodes, k.as_slice());
-                }
-            },
-            || {
-                for (&index, (_, m)) in batch.iter().zip(&mats) {
-                    mb.add_element(&mesh.beams[index].nodes, m.as_slice());
-                }
-            },
-        );
-    }
-    for batch in (0..mesh.shells.len())
-        .collect::<Vec<_>>()
-        .chunks(ELEMENT_BATCH)
-    {
-        let mats: Vec<Result<_, Error>> = batch
-            .par_iter()
-            .map(|&index| {
-                with_shell_element(design, mesh, index, file, |el| {
-                    Ok((el.stiffness()?, el.consistent_mass()?))
-                })
+        },
+    )?;
+    scatter_elements(
+        &mut kb,
+        &mut mb,
+        mesh.shells.len(),
+        |i| &mesh.shells[i].nodes,
+        |i| {
+            with_shell_element(design, mesh, i, file, |el| {
+                Ok((el.stiffness()?, el.consistent_mass()?))
             })
-            .collect();
-        let mats = mats.into_iter().collect::<Result<Vec<_>, Error>>()?;
-        // K and M are scattered side by side, each in element order.
-        rayon::join(
-            || {
-                for (&index, (k, _)) in batch.iter().zip(&mats) {
-                    kb.add_element(&mesh.shells[index].nodes, k.as_slice());
-                }
-            },
-            || {
-                for (&index, (_, m)) in batch.iter().zip(&mats) {
-                    mb.add_element(&mesh.shells[index].nodes, m.as_slice());
-                }
-            },
-        );
-    }
+        },
+    )?;
 
     for pm in &design.point_masses {
         let node = mesh.point_nodes[pm.point].expect("used point");

@@ -319,92 +319,92 @@ pub fn analyze(
         .par_iter()
         .enumerate()
         .map(|(i, &lambda)| {
-        let mut warnings = Vec::new();
-        let q: Vec<f64> = (0..solution.eigenvectors.nrows())
-            .map(|r| solution.eigenvectors[(r, i)])
-            .collect();
-        let shape = system.reduction.expand(&q);
-        let deformation = rigid::deformation_ratio(design, &mesh, &shape);
-        let kind = if deformation < rigid::RIGID_DEFORMATION_RATIO {
-            ModeKind::Rigid
-        } else {
-            ModeKind::Elastic
-        };
-        if kind == ModeKind::Elastic && lambda <= 0.0 {
-            warnings.push(format!(
-                "mode {} deforms the structure but has ω² = {lambda:.3e} ≤ 0: the model may be unstable or ill-conditioned",
-                i + 1
-            ));
-        }
-        let omega = match kind {
-            ModeKind::Rigid => 0.0,
-            _ => lambda.max(0.0).sqrt(),
-        };
-        let damping_ratio = match (kind, rayleigh) {
-            (ModeKind::Rigid, _) => None,
-            (_, Some(r)) if omega > 0.0 => Some(r.damping_ratio(omega)),
-            (_, None) => Some(0.0),
-            _ => None,
-        };
-        let gamma: [f64; 3] = [0, 1, 2].map(|d| dot(&shape, &m_r[d]));
-        let fraction = |d: usize| {
-            if direction_mass[d] > 0.0 {
-                gamma[d] * gamma[d] / direction_mass[d]
+            let mut warnings = Vec::new();
+            let q: Vec<f64> = (0..solution.eigenvectors.nrows())
+                .map(|r| solution.eigenvectors[(r, i)])
+                .collect();
+            let shape = system.reduction.expand(&q);
+            let deformation = rigid::deformation_ratio(design, &mesh, &shape);
+            let kind = if deformation < rigid::RIGID_DEFORMATION_RATIO {
+                ModeKind::Rigid
             } else {
-                0.0
+                ModeKind::Elastic
+            };
+            if kind == ModeKind::Elastic && lambda <= 0.0 {
+                warnings.push(format!(
+                    "mode {} deforms the structure but has ω² = {lambda:.3e} ≤ 0: the model may be unstable or ill-conditioned",
+                    i + 1
+                ));
             }
-        };
-        let (max_node, max_disp) = (0..mesh.node_count())
-            .map(|n| {
-                let d = n * DOFS_PER_NODE;
-                (
-                    n,
-                    (shape[d].powi(2) + shape[d + 1].powi(2) + shape[d + 2].powi(2)).sqrt(),
-                )
-            })
-            .fold(
-                (0, 0.0),
-                |best, cur| if cur.1 > best.1 { cur } else { best },
-            );
-        let at = mesh.nodes[max_node];
-        let residual = solution.residuals[i];
-        let backward_error = backward[i];
-        let mphi = solve::spmv(mf, &q);
-        let modal_mass: f64 = q.iter().zip(&mphi).map(|(a, b)| a * b).sum();
-        let normalised = (modal_mass - 1.0).abs() <= 1e-8;
-        let converged = backward_error <= BACKWARD_ERROR_TOLERANCE && normalised;
-        if !converged {
-            warnings.push(format!(
-                "mode {} did not converge: backward error {backward_error:.2e} (limit {BACKWARD_ERROR_TOLERANCE:.0e}), modal mass {modal_mass:.9}",
-                i + 1
-            ));
-        }
-        let mode = Mode {
-            mode: i + 1,
-            kind,
-            frequency_hz: omega / (2.0 * PI),
-            angular_frequency: omega,
-            eigenvalue: lambda,
-            damping_ratio,
-            effective_mass_fraction: Directional {
-                ux: fraction(0),
-                uy: fraction(1),
-                uz: fraction(2),
-            },
-            participation_factor: Directional {
-                ux: gamma[0],
-                uy: gamma[1],
-                uz: gamma[2],
-            },
-            max_displacement: max_disp,
-            max_displacement_node: max_node,
-            max_displacement_at: [at.x, at.y, at.z],
-            residual,
-            backward_error,
-            converged,
-            strain_energy_fraction: BTreeMap::new(),
-        };
-        (mode, shape, warnings)
+            let omega = match kind {
+                ModeKind::Rigid => 0.0,
+                _ => lambda.max(0.0).sqrt(),
+            };
+            let damping_ratio = match (kind, rayleigh) {
+                (ModeKind::Rigid, _) => None,
+                (_, Some(r)) if omega > 0.0 => Some(r.damping_ratio(omega)),
+                (_, None) => Some(0.0),
+                _ => None,
+            };
+            let gamma: [f64; 3] = [0, 1, 2].map(|d| dot(&shape, &m_r[d]));
+            let fraction = |d: usize| {
+                if direction_mass[d] > 0.0 {
+                    gamma[d] * gamma[d] / direction_mass[d]
+                } else {
+                    0.0
+                }
+            };
+            let (max_node, max_disp) = (0..mesh.node_count())
+                .map(|n| {
+                    let d = n * DOFS_PER_NODE;
+                    (
+                        n,
+                        (shape[d].powi(2) + shape[d + 1].powi(2) + shape[d + 2].powi(2)).sqrt(),
+                    )
+                })
+                .fold(
+                    (0, 0.0),
+                    |best, cur| if cur.1 > best.1 { cur } else { best },
+                );
+            let at = mesh.nodes[max_node];
+            let residual = solution.residuals[i];
+            let backward_error = backward[i];
+            let mphi = solve::spmv(mf, &q);
+            let modal_mass: f64 = q.iter().zip(&mphi).map(|(a, b)| a * b).sum();
+            let normalised = (modal_mass - 1.0).abs() <= 1e-8;
+            let converged = backward_error <= BACKWARD_ERROR_TOLERANCE && normalised;
+            if !converged {
+                warnings.push(format!(
+                    "mode {} did not converge: backward error {backward_error:.2e} (limit {BACKWARD_ERROR_TOLERANCE:.0e}), modal mass {modal_mass:.9}",
+                    i + 1
+                ));
+            }
+            let mode = Mode {
+                mode: i + 1,
+                kind,
+                frequency_hz: omega / (2.0 * PI),
+                angular_frequency: omega,
+                eigenvalue: lambda,
+                damping_ratio,
+                effective_mass_fraction: Directional {
+                    ux: fraction(0),
+                    uy: fraction(1),
+                    uz: fraction(2),
+                },
+                participation_factor: Directional {
+                    ux: gamma[0],
+                    uy: gamma[1],
+                    uz: gamma[2],
+                },
+                max_displacement: max_disp,
+                max_displacement_node: max_node,
+                max_displacement_at: [at.x, at.y, at.z],
+                residual,
+                backward_error,
+                converged,
+                strain_energy_fraction: BTreeMap::new(),
+            };
+            (mode, shape, warnings)
         })
         .collect();
     let mut modes = Vec::with_capacity(per_mode.len());
