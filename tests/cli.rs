@@ -59,6 +59,43 @@ fn check_contract(report: &Value, name: &str, modes: usize) {
 }
 
 #[test]
+fn timings_go_to_stderr_and_leave_the_json_alone() {
+    // `--timings` prints one line per design with every stage, each a finite non-negative
+    // number of seconds; stdout stays the same JSON as without it.
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let args = [
+        "analyze",
+        "cases/cantilever-beam.json",
+        "--json",
+        "--out",
+        path_str(tmp.path()),
+    ];
+    let plain = flapmodal(&args);
+    let mut with = args.to_vec();
+    with.push("--timings");
+    let timed = flapmodal(&with);
+    assert!(timed.status.success(), "{}", stderr(&timed));
+    assert_eq!(stdout_json(&timed), stdout_json(&plain));
+    let err = stderr(&timed);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("timings: cases/cantilever-beam.json: "))
+        .unwrap_or_else(|| panic!("no timings line in {err}"));
+    for stage in ["mesh", "assembly", "solve", "post-processing", "report"] {
+        let rest = line
+            .split(&format!("{stage} "))
+            .nth(1)
+            .unwrap_or_else(|| panic!("{stage} missing: {line}"));
+        let seconds: f64 = rest
+            .split(' ')
+            .next()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("{stage} has no number: {line}"));
+        assert!(seconds.is_finite() && seconds >= 0.0, "{line}");
+    }
+}
+
+#[test]
 fn analyze_json_prints_the_contract_and_writes_the_report() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let out = flapmodal(&[
