@@ -90,9 +90,10 @@ pub struct SparseSolverSettings {
     /// Run the Sturm-count factorization on a second thread while the iteration converges
     /// (default off). Taken only with a second core and a memory budget
     /// ([`crate::memory`]) that holds both factors. Measured on the FV16 plate 129 × 129
-    /// (100,620 DOF, `SPARSE_BENCH_OVERLAP`, benches/sparse_eigen.rs, one quiet run): 1.64 s
-    /// against 1.87 s, but 345 against 219 MiB solver peak — both threads stream a factor
-    /// from memory, so each slows the other; not worth 60 % more memory by default.
+    /// (100,620 DOF, `SPARSE_BENCH_OVERLAP=1`, benches/sparse_eigen.rs): 1.50 s against
+    /// 1.97 s on a quiet machine, 1.64 against 1.87 s at load 4, for a solver peak of 345–486
+    /// against 219–233 MiB — both threads stream a factor from memory, so each slows the
+    /// other; not worth up to twice the solver memory by default.
     pub overlap_sturm: bool,
 }
 
