@@ -22,6 +22,10 @@ use crate::element::DOFS_PER_NODE;
 
 const B: usize = DOFS_PER_NODE;
 
+/// Most nodes an element added with [`NodeBlockMatrix::add_element`] may have (the 4-node
+/// shell; beams have 2).
+pub const MAX_ELEMENT_NODES: usize = 4;
+
 /// A square matrix on `6 × nodes` DOFs with a fixed node-block sparsity pattern.
 #[derive(Debug, Clone)]
 pub struct NodeBlockMatrix {
@@ -88,26 +92,32 @@ impl NodeBlockMatrix {
         B * B * self.start[j] + B * (self.start[j + 1] - self.start[j]) * c
     }
 
-    /// Adds the column-major `6k × 6k` matrix `a` acting on `nodes` (k of them).
+    /// Adds the column-major `6k × 6k` matrix `a` acting on `nodes` (k ≤
+    /// [`MAX_ELEMENT_NODES`] of them).
     ///
     /// Panics if two of the nodes are not coupled in the pattern: a programming error, since
     /// the pattern is built from the same connectivity.
     pub fn add_element(&mut self, nodes: &[usize], a: &[f64]) {
         let n = B * nodes.len();
+        assert!(
+            nodes.len() <= MAX_ELEMENT_NODES,
+            "element of {} nodes",
+            nodes.len()
+        );
         debug_assert_eq!(a.len(), n * n);
+        // Called once per element and matrix: the slots live on the stack.
+        let mut slots = [0usize; MAX_ELEMENT_NODES];
         for (b, &nb) in nodes.iter().enumerate() {
-            let slots: Vec<usize> = nodes
-                .iter()
-                .map(|na| {
-                    self.neighbours(nb)
-                        .binary_search(na)
-                        .expect("element nodes are coupled in the pattern")
-                })
-                .collect();
+            for (slot, na) in slots.iter_mut().zip(nodes) {
+                *slot = self
+                    .neighbours(nb)
+                    .binary_search(na)
+                    .expect("element nodes are coupled in the pattern");
+            }
             for c in 0..B {
                 let base = self.column_offset(nb, c);
                 let column = &a[(B * b + c) * n..(B * b + c + 1) * n];
-                for (a_node, &slot) in slots.iter().enumerate() {
+                for (a_node, &slot) in slots[..nodes.len()].iter().enumerate() {
                     let dst = &mut self.values[base + B * slot..base + B * slot + B];
                     for (d, s) in dst.iter_mut().zip(&column[B * a_node..B * a_node + B]) {
                         *d += s;

@@ -302,14 +302,7 @@ pub fn analyze(
             r[node * DOFS_PER_NODE + d] = 1.0;
         }
     }
-    let m_r: [Vec<f64>; 3] = {
-        let mut products = influence
-            .par_iter()
-            .map(|r| sp_mul(&system.m_full, r))
-            .collect::<Vec<_>>()
-            .into_iter();
-        std::array::from_fn(|_| products.next().expect("three directions"))
-    };
+    let m_r: [Vec<f64>; 3] = influence.each_ref().map(|r| sp_mul(&system.m_full, r));
     let direction_mass: [f64; 3] = [0, 1, 2].map(|d| dot(&influence[d], &m_r[d]));
     let total_mass = direction_mass[0];
 

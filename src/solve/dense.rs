@@ -1,8 +1,8 @@
 //! Dense shift-invert reduction of `K φ = λ M φ`.
 //!
 //! With `K − σM = L Lᵀ`, the pencil becomes the standard symmetric problem `C y = μ y`,
-//! `C = L⁻¹ M L⁻ᵀ`, with `λ = σ + 1/μ` and `φ = L⁻ᵀ y`. The lowest λ are the largest μ; DOFs without mass give `μ = 0` (λ = ∞) and are
-//! never returned. Reducing with the stiffness-side factor rather than M's keeps the low modes
+//! `C = L⁻¹ M L⁻ᵀ`, with `λ = σ + 1/μ` and `φ = L⁻ᵀ y`. The lowest λ are the largest μ; DOFs
+//! without mass give `μ = 0` (λ = ∞) and are never returned. Reducing with the stiffness-side factor rather than M's keeps the low modes
 //! accurate to ~1e-8 where M's factor loses digits (faer-notes), and does not need M definite.
 //!
 //! The shift: a singular K needs σ < 0 ([`dense_shift`]). When K itself factors with no pivot

@@ -15,7 +15,8 @@
 //!
 //! Both solvers share one default shift `σ = −10⁻¹⁰ ‖K‖_F/‖M‖_F` ([`default_shift`]) — the dense
 //! one factors K unshifted whenever it is positive definite and otherwise uses its own,
-//! larger shift ([`dense::dense_shift`]) — and one residual definition, `‖Kφ − λMφ‖ / max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖)` with `λ₀ = √ε ‖K‖_F/‖M‖_F`
+//! larger shift ([`dense::dense_shift`]) — and one residual definition,
+//! `‖Kφ − λMφ‖ / max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖)` with `λ₀ = √ε ‖K‖_F/‖M‖_F`
 //! ([`residuals`], [`residual_denominator`]), measured on the original matrices. Every solver
 //! returns mass-normalised eigenvectors (`φᵀ M φ = 1`) in ascending order of `λ`.
 //!
