@@ -19,6 +19,7 @@ use crate::design::{Design, Joint, SectionSpec};
 use crate::element::beam::BeamElement;
 use crate::element::section::BeamSection;
 use crate::element::shell::ShellElement;
+use crate::element::shell_triangle::TriangleShellElement;
 use crate::element::{ElementError, DOFS_PER_NODE};
 use crate::error::Error;
 use crate::mesh::Mesh;
@@ -123,13 +124,18 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             .iter()
             .map(|b| b.nodes.as_slice())
             .chain(mesh.shells.iter().map(|s| s.nodes.as_slice()))
+            .chain(mesh.triangles.iter().map(|t| t.nodes.as_slice()))
             .chain(spring_nodes.iter().map(|v| v.as_slice())),
         4,
     )
     .map_err(|(needed, available)| {
         Error::invalid(
             file,
-            if mesh.shells.is_empty() { "beams" } else { "shells" },
+            if mesh.shells.is_empty() && mesh.triangles.is_empty() {
+                "beams"
+            } else {
+                "shells"
+            },
             format!(
                 "the mesh of {} nodes needs about {} for its stiffness and mass matrices, but only {} of memory is available: use fewer elements",
                 mesh.node_count(),
@@ -158,6 +164,18 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
         |i| &mesh.shells[i].nodes,
         |i| {
             with_shell_element(design, mesh, i, file, |el| {
+                Ok((el.stiffness()?, el.consistent_mass()?))
+            })
+        },
+    )?;
+
+    scatter_elements(
+        &mut kb,
+        &mut mb,
+        mesh.triangles.len(),
+        |i| &mesh.triangles[i].nodes,
+        |i| {
+            with_triangle_element(design, mesh, i, file, |el| {
                 Ok((el.stiffness()?, el.consistent_mass()?))
             })
         },
@@ -270,6 +288,28 @@ pub(crate) fn with_shell_element<R>(
     f(&el).map_err(|source| Error::Element {
         file: file.to_string(),
         path: format!("shells[{}]", s.patch),
+        source,
+    })
+}
+
+/// Runs `f` on the element of mesh triangle `index`; element errors name the design's patch.
+pub(crate) fn with_triangle_element<R>(
+    design: &Design,
+    mesh: &Mesh,
+    index: usize,
+    file: &str,
+    f: impl FnOnce(&TriangleShellElement) -> Result<R, ElementError>,
+) -> Result<R, Error> {
+    let t = &mesh.triangles[index];
+    let patch = &design.shells[t.patch];
+    let el = TriangleShellElement {
+        x: t.nodes.map(|i| mesh.nodes[i]),
+        thickness: patch.thickness,
+        material: &design.materials[&patch.material],
+    };
+    f(&el).map_err(|source| Error::Element {
+        file: file.to_string(),
+        path: format!("shells[{}]", t.patch),
         source,
     })
 }

@@ -742,6 +742,8 @@ impl Design {
             thickness: act.wing.thickness,
             material: act.wing.material.clone(),
             elements: [span_divs, chord_divs],
+            triangles: false,
+            diagonals: None,
             part: Some(part::WING_MEMBRANE.to_string()),
         }];
 

@@ -170,10 +170,36 @@ pub struct ShellPatch {
     /// Divisions `[n, m]`: n along corner 0→1, m along corner 1→2 (default `[1, 1]`).
     #[serde(default = "one_by_one")]
     pub elements: [usize; 2],
+    /// Mesh the patch into 3-node shells instead of 4-node ones (default false): each grid
+    /// cell `(i, j)` with corners `a = (i, j)`, `b = (i+1, j)`, `c = (i+1, j+1)`,
+    /// `d = (i, j+1)` (i along corner 0→1) is split along its diagonal a–c into the triangles
+    /// `[a, b, c]` and `[a, c, d]`, both counter-clockwise like the quadrilateral; with
+    /// `"diagonals": "alternating"` the cells with odd `i + j` are split along b–d instead
+    /// (`[a, b, d]`, `[b, c, d]`), a pattern without a preferred direction.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub triangles: bool,
+    /// Diagonal pattern of a `triangles` patch: `"uniform"` (default) or `"alternating"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diagonals: Option<Diagonals>,
     /// Name of the part this feature belongs to (e.g. "spar"); modes report the share of
     /// their strain energy stored in each part. Default: "beams", "shells" or "springs".
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub part: Option<String>,
+}
+
+/// Diagonal pattern of a shell patch meshed into triangles ([`ShellPatch::triangles`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Diagonals {
+    /// Every cell split along the diagonal from its corner (i, j) to (i+1, j+1).
+    #[default]
+    Uniform,
+    /// Alternate cells split along the other diagonal (a checkerboard of diagonals).
+    Alternating,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// A concentrated mass.

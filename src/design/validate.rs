@@ -342,11 +342,19 @@ impl Design {
                     format!("divisions must be at least 1, found {:?}", s.elements),
                 ));
             }
-            let count = n.saturating_mul(m);
+            if s.diagonals.is_some() && !s.triangles {
+                return Err(c.err(
+                    format!("{path}.diagonals"),
+                    "sets the diagonal pattern of a triangle mesh: add \"triangles\": true, or remove it",
+                ));
+            }
+            let count = n
+                .saturating_mul(m)
+                .saturating_mul(if s.triangles { 2 } else { 1 });
             if count > MAX_ELEMENTS {
                 return Err(c.err(
                     format!("{path}.elements"),
-                    format!("{n} × {m} = {count} elements exceeds the limit of {MAX_ELEMENTS}"),
+                    format!("{n} × {m} divisions make {count} elements, more than the limit of {MAX_ELEMENTS}"),
                 ));
             }
             check_patch_geometry(&c, &path, &corners, s.points, tol)?;

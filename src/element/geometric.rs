@@ -27,6 +27,10 @@
 //!   matrix of the membrane (in-plane stability, rotation about the normal; their effect on
 //!   in-plane stiffness is of relative order N/(E h)). The drilling rotation carries none.
 //!
+//! - **Triangle shell** ([`triangle_geometric_stiffness`]): the same integral with the linear
+//!   interpolation of the 3-node triangle's `u, v, w` (the interpolation of its consistent
+//!   mass), whose gradients are constant: exact with one point.
+//!
 //! Rigid translations have zero energy for every prestress (tested). On a linear rotation
 //! field `ω × x` each element gives `K_σ,e (ω × x) = ω × f_e`, the rotated nodal forces of its
 //! own prestress (both interpolations contain linear fields exactly). So a rigid rotation is a
@@ -43,7 +47,8 @@ use nalgebra::{Matrix2, Matrix4, Vector2};
 
 use super::beam::BeamElement;
 use super::shell::{gauss_points, jacobian_checked, shape, ShellElement};
-use super::{ElementError, Mat12, Mat24, DOFS_PER_NODE};
+use super::shell_triangle::TriangleShellElement;
+use super::{ElementError, Mat12, Mat18, Mat24, DOFS_PER_NODE};
 
 /// 3-point Gauss–Legendre on [0, 1]: abscissae and weights.
 const GAUSS_3_01: [(f64, f64); 3] = [
@@ -175,6 +180,36 @@ pub fn shell_geometric_stiffness(
             // u, v, w of the element frame.
             for c in 0..3 {
                 local[(DOFS_PER_NODE * a + c, DOFS_PER_NODE * b + c)] = g[(a, b)];
+            }
+        }
+    }
+    element.local_to_global(&local)
+}
+
+/// Geometric stiffness of a 3-node shell element in global axes under the membrane forces
+/// `[N₁₁, N₂₂, N₁₂]` (N/m, tension positive) in the element frame
+/// ([`TriangleShellElement::local_frame`]: e₁ along edge 1→2, e₃ the normal):
+/// `A ∇Lₐᵀ N ∇L_b` on each of `u, v, w`.
+pub fn triangle_geometric_stiffness(
+    element: &TriangleShellElement,
+    membrane_force: [f64; 3],
+) -> Result<Mat18, ElementError> {
+    if let Some(&bad) = membrane_force.iter().find(|v| !v.is_finite()) {
+        return Err(ElementError::NonPositive {
+            name: "finite membrane force",
+            value: bad,
+        });
+    }
+    let (grads, area) = element.plane_gradients()?;
+    let [n11, n22, n12] = membrane_force;
+    let stress = Matrix2::new(n11, n12, n12, n22);
+    let mut local = Mat18::zeros();
+    for a in 0..3 {
+        let sa = stress * grads[a];
+        for b in 0..3 {
+            let g = sa.dot(&grads[b]) * area;
+            for c in 0..3 {
+                local[(DOFS_PER_NODE * a + c, DOFS_PER_NODE * b + c)] = g;
             }
         }
     }

@@ -9,11 +9,14 @@
 //!   (beam axial force, shell membrane forces), for prestressed modes and buckling.
 //! - [`section`]: beam cross-section properties (area, second moments, torsion constant, shear factors).
 //! - [`shell`]: 4-node flat shell (24 DOF), membrane + MITC4 Reissner–Mindlin bending + drilling.
+//! - [`shell_triangle`]: 3-node flat shell (18 DOF), Allman membrane with drilling + DKT
+//!   (discrete Kirchhoff) bending.
 
 pub mod beam;
 pub mod geometric;
 pub mod section;
 pub mod shell;
+pub mod shell_triangle;
 
 use nalgebra::SMatrix;
 
@@ -22,6 +25,8 @@ pub const DOFS_PER_NODE: usize = 6;
 
 /// 12×12 matrix of a 2-node element.
 pub type Mat12 = SMatrix<f64, 12, 12>;
+/// 18×18 matrix of a 3-node element.
+pub type Mat18 = SMatrix<f64, 18, 18>;
 /// 24×24 matrix of a 4-node element.
 pub type Mat24 = SMatrix<f64, 24, 24>;
 

@@ -1,4 +1,5 @@
-//! Geometry → mesh: beam lines into 2-node elements, shell patches into grids of 4-node quads.
+//! Geometry → mesh: beam lines into 2-node elements, shell patches into grids of 4-node quads
+//! (or, with `"triangles": true`, of 3-node triangles, two per grid cell).
 //!
 //! Every design point used by a feature becomes one mesh node. Nodes generated inside beam lines
 //! and on or inside shell patches are merged with any node within the coincidence tolerance
@@ -9,13 +10,16 @@
 //! silently welding them or leaving them apart would both surprise someone.
 //!
 //! A shell patch is mapped bilinearly from its corners, so skewed and tapered planar
-//! quadrilaterals give straight-sided grids with matching edge nodes.
+//! quadrilaterals give straight-sided grids with matching edge nodes. A triangle patch uses the
+//! same grid nodes and splits each cell along a diagonal ([`crate::design::ShellPatch`]
+//! documents the pattern), so a quad patch and a triangle patch with matching divisions along
+//! a shared edge are connected.
 
 use std::collections::HashMap;
 
 use nalgebra::Vector3;
 
-use crate::design::{Design, Joint, NodeSelector};
+use crate::design::{Design, Diagonals, Joint, NodeSelector};
 use crate::error::Error;
 
 /// A 2-node beam element of the mesh.
@@ -38,6 +42,15 @@ pub struct ShellRecord {
     pub patch: usize,
 }
 
+/// A 3-node shell element of the mesh (a [`crate::element::shell_triangle`] element).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TriangleRecord {
+    /// Mesh node indices, counter-clockwise about the shell normal.
+    pub nodes: [usize; 3],
+    /// Index of the design's shell patch that carries its thickness, material and part.
+    pub patch: usize,
+}
+
 /// The meshed geometry of a design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
@@ -47,8 +60,10 @@ pub struct Mesh {
     pub point_nodes: Vec<Option<usize>>,
     /// Beam elements.
     pub beams: Vec<BeamRecord>,
-    /// Shell elements.
+    /// 4-node shell elements.
     pub shells: Vec<ShellRecord>,
+    /// 3-node shell elements.
+    pub triangles: Vec<TriangleRecord>,
     /// Coincidence tolerance used for merging, m.
     pub tolerance: f64,
 }
@@ -289,6 +304,7 @@ impl Mesh {
         }
 
         let mut shells = Vec::new();
+        let mut triangles = Vec::new();
         for (si, patch) in design.shells.iter().enumerate() {
             let path = format!("shells[{si}]");
             let c = patch.points.map(point);
@@ -318,8 +334,21 @@ impl Mesh {
             for j in 0..m {
                 for i in 0..n {
                     let at = |i: usize, j: usize| grid[j * (n + 1) + i];
-                    let nodes = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
-                    shells.push(ShellRecord { nodes, patch: si });
+                    let [a, b, c, d] = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+                    if !patch.triangles {
+                        shells.push(ShellRecord {
+                            nodes: [a, b, c, d],
+                            patch: si,
+                        });
+                        continue;
+                    }
+                    let flip = patch.diagonals == Some(Diagonals::Alternating) && (i + j) % 2 == 1;
+                    let pair = if flip {
+                        [[a, b, d], [b, c, d]]
+                    } else {
+                        [[a, b, c], [a, c, d]]
+                    };
+                    triangles.extend(pair.map(|nodes| TriangleRecord { nodes, patch: si }));
                 }
             }
         }
@@ -329,6 +358,7 @@ impl Mesh {
             point_nodes,
             beams,
             shells,
+            triangles,
             tolerance,
         })
     }

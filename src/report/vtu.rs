@@ -420,6 +420,7 @@ mod tests {
                 nodes: [0, 1, 2, 3],
                 patch: 0,
             }],
+            triangles: vec![],
             tolerance: 1e-9,
         }
     }

@@ -620,6 +620,7 @@ mod tests {
                 orientation: Vector3::z(),
             }],
             shells: vec![],
+            triangles: vec![],
             tolerance: 1e-9,
         };
         let mut shape = vec![0.0; 12];
