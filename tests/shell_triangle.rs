@@ -397,3 +397,421 @@ fn patch_test_reproduces_constant_membrane_strain_and_curvature() {
         }
     }
 }
+
+// ───────────────────────────── geometric stiffness ─────────────────────────────
+
+#[test]
+fn geometric_stiffness_is_translation_free_and_exact_on_linear_fields() {
+    // A linear transverse field w = g·x has ∇w = g: energy ∫ gᵀ N g dA = A gᵀ N g (exact:
+    // the linear interpolation contains it). Rigid translations carry no energy.
+    let m = steel();
+    let el = TriangleShellElement::new(skewed_nodes(), 0.01, &m);
+    let n = [30.0, -10.0, 5.0];
+    let k = triangle_geometric_stiffness(&el, n).unwrap();
+    let scale = max_abs(&k);
+    assert!((k - k.transpose()).abs().max() <= 1e-13 * scale);
+    for d in 0..3 {
+        let f = k * rigid_body_modes(&el.x)[2 * d];
+        assert!(f.abs().max() <= 1e-12 * scale, "translation {d}");
+    }
+    let frame = el.local_frame().unwrap();
+    let g_local = nalgebra::Vector2::new(0.3, -0.2);
+    let g_global = frame.row(0).transpose() * g_local.x + frame.row(1).transpose() * g_local.y;
+    let normal = frame.row(2).transpose();
+    let mut u = SVector::<f64, 18>::zeros();
+    for (i, x) in el.x.iter().enumerate() {
+        let w = g_global.dot(x);
+        for c in 0..3 {
+            u[6 * i + c] = w * normal[c];
+        }
+    }
+    let stress = nalgebra::Matrix2::new(n[0], n[2], n[2], n[1]);
+    let expected = el.area() * g_local.dot(&(stress * g_local));
+    let energy = (u.transpose() * k * u)[0];
+    assert!(
+        (energy - expected).abs() < 1e-12 * expected.abs(),
+        "{energy} vs {expected}"
+    );
+    assert!(triangle_geometric_stiffness(&el, [f64::NAN, 0.0, 0.0]).is_err());
+}
+
+// ───────────────────────────── plates through the pipeline ─────────────────────────────
+
+/// Held in bending only: in-plane translations and drilling rotations fixed everywhere.
+const PLATE_BENDING_ONLY: [&str; 3] = ["ux", "uy", "rz"];
+
+/// Adds a shell patch meshed into triangles (`"triangles": true`, uniform or alternating
+/// diagonals).
+fn triangle_shell(
+    b: &mut Builder,
+    corners: [usize; 4],
+    thickness: f64,
+    material: &str,
+    divisions: [usize; 2],
+    alternating: bool,
+) {
+    let mut patch = json!({"points": corners, "thickness": thickness, "material": material,
+                           "elements": divisions, "triangles": true});
+    if alternating {
+        patch["diagonals"] = json!("alternating");
+    }
+    b.v["shells"].as_array_mut().unwrap().push(patch);
+}
+
+/// Flexural rigidity `D = Eh³/(12(1−ν²))`.
+fn flexural_rigidity(e: f64, nu: f64, h: f64) -> f64 {
+    e * h.powi(3) / (12.0 * (1.0 - nu * nu))
+}
+
+/// λ = ω a² √(ρh/D).
+fn plate_lambda(f_hz: f64, a: f64, h: f64, e: f64, nu: f64, rho: f64) -> f64 {
+    2.0 * PI * f_hz * a * a * (rho * h / flexural_rigidity(e, nu, h)).sqrt()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+fn elastic_hz(b: &Builder, modes: usize) -> Vec<f64> {
+    let options = AnalysisOptions {
+        modes: Some(modes),
+        solver: SolverChoice::Dense,
+        ..Default::default()
+    };
+    let design = b.design().unwrap_or_else(|e| panic!("{e}"));
+    let a = modal::analyze(&design, &format!("{}.json", b.name()), &options)
+        .unwrap_or_else(|e| panic!("{e}"));
+    a.result
+        .modes
+        .iter()
+        .filter(|m| m.kind == modal::ModeKind::Elastic)
+        .map(|m| m.frequency_hz)
+        .collect()
+}
+
+/// The a × a square as four quadrilateral patches around the interior point
+/// (0.45a, 0.55a), with edge points off the mid-sides, each patch meshed `n × n`:
+/// every grid cell is a skewed quadrilateral, every triangle scalene. `kind(k)` tells patch
+/// `k` how to mesh: `None` quads, `Some(alternating)` triangles.
+fn skewed_square(
+    name: &str,
+    a: f64,
+    h: f64,
+    n: usize,
+    kind: &dyn Fn(usize) -> Option<bool>,
+) -> (Builder, [usize; 4]) {
+    let mut b = Builder::new(name);
+    let p = |b: &mut Builder, x: f64, y: f64| b.point([x * a, y * a, 0.0]);
+    let o = p(&mut b, 0.0, 0.0);
+    let c1 = p(&mut b, 1.0, 0.0);
+    let c2 = p(&mut b, 1.0, 1.0);
+    let c3 = p(&mut b, 0.0, 1.0);
+    let bottom = p(&mut b, 0.4, 0.0);
+    let right = p(&mut b, 1.0, 0.6);
+    let top = p(&mut b, 0.55, 1.0);
+    let left = p(&mut b, 0.0, 0.35);
+    let centre = p(&mut b, 0.45, 0.55);
+    let patches = [
+        [o, bottom, centre, left],
+        [bottom, c1, right, centre],
+        [centre, right, c2, top],
+        [left, centre, top, c3],
+    ];
+    for (k, corners) in patches.into_iter().enumerate() {
+        match kind(k) {
+            None => {
+                b.shell(corners, h, "steel", [n, n]);
+            }
+            Some(alternating) => triangle_shell(&mut b, corners, h, "steel", [n, n], alternating),
+        }
+    }
+    (b, [o, c1, c2, c3])
+}
+
+/// Simply supported edges in the Kirchhoff sense: w and the rotation about the edge normal
+/// (the slope along the edge) fixed; in-plane motion and drilling fixed everywhere.
+fn simply_support(b: &mut Builder, c: [usize; 4]) {
+    b.support_all(&PLATE_BENDING_ONLY);
+    b.support_line(c[0], c[1], &["uz", "ry"]);
+    b.support_line(c[1], c[2], &["uz", "rx"]);
+    b.support_line(c[2], c[3], &["uz", "ry"]);
+    b.support_line(c[3], c[0], &["uz", "rx"]);
+}
+
+/// Navier (Kirchhoff, exact; docs/references.md): λ_mn = π²(m² + n²) for the square.
+const NAVIER_SS: [f64; 4] = [2.0, 5.0, 5.0, 8.0];
+
+#[test]
+fn simply_supported_plate_on_skewed_triangle_meshes_converges_to_navier() {
+    // 1 m, 10 mm steel (a/h = 100). Four skewed patches, uniform and alternating diagonals,
+    // 8 × 8 and 16 × 16 cells in all (128 and 512 scalene triangles).
+    let (a, h) = (1.0, 0.01);
+    let navier = NAVIER_SS.map(|s| s * PI * PI);
+    for alternating in [false, true] {
+        let mut previous: Option<Vec<f64>> = None;
+        for n in [4, 8] {
+            let (mut b, c) = skewed_square("ss-skew", a, h, n, &|_| Some(alternating));
+            simply_support(&mut b, c);
+            let hz = elastic_hz(&b, 4);
+            let err: Vec<f64> = (0..4)
+                .map(|k| {
+                    let lam = plate_lambda(
+                        hz[k],
+                        a,
+                        h,
+                        common::STEEL_E,
+                        common::STEEL_NU,
+                        common::STEEL_RHO,
+                    );
+                    rel(lam, navier[k])
+                })
+                .collect();
+            eprintln!(
+                "SS skewed triangles {0}x{0} cells (alternating {alternating}): errors {err:.3?}",
+                2 * n
+            );
+            if let Some(coarse) = &previous {
+                // DKT converges at O(h²) in energy (Batoz, Bathe & Ho 1980): halving the
+                // element size divides each error by about 4 (3 to 5 allows for the
+                // pre-asymptotic range).
+                for k in 0..4 {
+                    let ratio = coarse[k] / err[k];
+                    assert!((3.0..5.0).contains(&ratio), "mode {}: ratio {ratio}", k + 1);
+                }
+                // An O((kh)²) error grows with k² ∝ m² + n² across the modes: mode 1 within
+                // 1 % at 16 × 16, the others within 1 % × (m² + n²)/2.
+                for k in 0..4 {
+                    assert!(
+                        err[k] < 0.01 * NAVIER_SS[k] / 2.0,
+                        "mode {}: {err:?}",
+                        k + 1
+                    );
+                }
+            }
+            previous = Some(err);
+        }
+    }
+}
+
+/// Converged thin-plate values of NAFEMS FV16 (docs/references.md: Code_Aster DKT,
+/// CalculiX S4 223×223 and a Ritz solution agree), Hz.
+const FV16: [f64; 6] = [0.4179, 1.0242, 2.5627, 3.2749, 3.7271, 6.5241];
+
+/// NAFEMS FV16: 10 m × 10 m × 0.05 m, E 200 GPa, ν 0.3, ρ 8000, clamped along x = 0, as
+/// 2 × 2 patches of n/2 × n/2 cells; `kind(k)` meshes patch k (`None` quads, `Some(alt)`
+/// triangles). Patches 0, 1 are the row at y < 5, 0 and 2 the column at the clamp.
+fn fv16(n: usize, kind: &dyn Fn(usize) -> Option<bool>) -> Builder {
+    let mut b = Builder::new("fv16");
+    b.material("steel", 200e9, 0.3, 8000.0);
+    let mut grid = [[0usize; 3]; 3];
+    for (j, row) in grid.iter_mut().enumerate() {
+        for (i, p) in row.iter_mut().enumerate() {
+            *p = b.point([5.0 * i as f64, 5.0 * j as f64, 0.0]);
+        }
+    }
+    for j in 0..2 {
+        for i in 0..2 {
+            let c = [
+                grid[j][i],
+                grid[j][i + 1],
+                grid[j + 1][i + 1],
+                grid[j + 1][i],
+            ];
+            match kind(2 * j + i) {
+                None => {
+                    b.shell(c, 0.05, "steel", [n / 2, n / 2]);
+                }
+                Some(alt) => triangle_shell(&mut b, c, 0.05, "steel", [n / 2, n / 2], alt),
+            }
+        }
+    }
+    b.support_all(&PLATE_BENDING_ONLY);
+    b.support_line(
+        grid[0][0],
+        grid[2][0],
+        &["ux", "uy", "uz", "rx", "ry", "rz"],
+    );
+    b
+}
+
+fn errors(hz: &[f64], reference: &[f64]) -> Vec<f64> {
+    hz.iter().zip(reference).map(|(f, r)| rel(*f, *r)).collect()
+}
+
+#[test]
+fn cantilevered_plate_fv16_on_triangles_within_two_percent_and_converging() {
+    let mut previous = f64::INFINITY;
+    for n in [8, 12, 16] {
+        let hz = elastic_hz(&fv16(n, &|_| Some(false)), 6);
+        let err = errors(&hz, &FV16);
+        let worst = err.iter().copied().fold(0.0, f64::max);
+        eprintln!("FV16 triangles {n}x{n}x2: {hz:.4?}, errors {err:.3?}");
+        assert!(worst < previous, "error rose at {n}: {err:?}");
+        previous = worst;
+        if n == 12 {
+            assert!(worst < 0.02, "{err:?}");
+        }
+    }
+}
+
+#[test]
+fn thin_plate_triangles_do_not_lock() {
+    // DKT has no transverse shear strain, so nothing can lock as h → 0: the frequency
+    // parameter of the simply supported plate must not depend on a/h beyond the rotary
+    // inertia ρh³/12 of the mass, which Rayleigh's plate theory gives in closed form:
+    // ω² = D k⁴ / (ρh (1 + h²k²/12)), k² = π²(m² + n²)/a² (Timoshenko & Woinowsky-Krieger
+    // §… ; Rayleigh's correction, docs/references.md "Mindlin plate"). The element's mass
+    // carries the rotary inertia on θx, θy with the linear interpolation, so the correction
+    // is reproduced up to the discretisation error of that small term.
+    let a = 1.0;
+    let n = 16;
+    let mut reference = None;
+    for slenderness in [10.0, 100.0, 1000.0, 10000.0] {
+        let h = a / slenderness;
+        let (mut b, c) = skewed_square("ss-locking", a, h, n / 2, &|_| Some(false));
+        simply_support(&mut b, c);
+        let f = elastic_hz(&b, 1)[0];
+        let k2 = 2.0 * PI * PI / (a * a);
+        let rayleigh = (1.0 + h * h * k2 / 12.0).sqrt();
+        let lam = plate_lambda(
+            f,
+            a,
+            h,
+            common::STEEL_E,
+            common::STEEL_NU,
+            common::STEEL_RHO,
+        ) * rayleigh;
+        eprintln!(
+            "a/h = {slenderness}: λ₁ √(1 + h²k²/12) = {lam:.6} (Navier 2π² = {:.6})",
+            2.0 * PI * PI
+        );
+        let r = *reference.get_or_insert(lam);
+        assert!(
+            rel(lam, r) < 1e-3,
+            "a/h = {slenderness}: {lam} vs {r} at a/h = 10"
+        );
+        // 16 × 16 cells: within 1 % as in the convergence test above.
+        assert!(rel(lam, 2.0 * PI * PI) < 0.01);
+    }
+}
+
+#[test]
+fn mixed_quad_and_triangle_plate_agrees_with_the_quad_mesh() {
+    // FV16 at 16 × 16 cells (element size 0.625 m = 12.5 h): two diagonal patches quads,
+    // two triangles, against the pure quad and pure triangle meshes on the same nodes.
+    let quads = elastic_hz(&fv16(16, &|_| None), 6);
+    let tris = elastic_hz(&fv16(16, &|_| Some(false)), 6);
+    let mixed = elastic_hz(&fv16(16, &|k| (k == 1 || k == 2).then_some(true)), 6);
+    eprintln!("FV16 16x16 quads {quads:.4?}\n  triangles {tris:.4?}\n  mixed {mixed:.4?}");
+    for k in 0..6 {
+        eprintln!(
+            "mode {}: quad {:+.3} %, triangle {:+.3} %, mixed {:+.3} % of converged",
+            k + 1,
+            100.0 * (quads[k] / FV16[k] - 1.0),
+            100.0 * (tris[k] / FV16[k] - 1.0),
+            100.0 * (mixed[k] / FV16[k] - 1.0)
+        );
+        // The interface between the two element types adds no error of its own: the mixed
+        // mesh differs from the quad mesh by less than the quad mesh's own discretisation
+        // error (against the converged values), and lies within 1 % of them as both pure
+        // meshes do at this size.
+        assert!(
+            (mixed[k] - quads[k]).abs() < (quads[k] - FV16[k]).abs(),
+            "mode {}",
+            k + 1
+        );
+        assert!(rel(mixed[k], FV16[k]) < 0.01, "mode {}", k + 1);
+        assert!(rel(tris[k], FV16[k]) < 0.01 && rel(quads[k], FV16[k]) < 0.01);
+    }
+}
+
+/// Navier's double series for the simply supported square plate under uniform load
+/// (Timoshenko & Woinowsky-Krieger §30, Table 8: 0.00406 qa⁴/D and 0.0479 qa²): centre
+/// deflection w/(qa⁴/D) and centre moment M_x/(qa²), odd m, n up to 401.
+fn navier_pressure(nu: f64) -> (f64, f64) {
+    let (mut w, mut m) = (0.0, 0.0);
+    for i in (1..=401).step_by(2) {
+        for j in (1..=401).step_by(2) {
+            let (a, b) = (i as f64, j as f64);
+            let sign = if ((i + j) / 2 - 1) % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            };
+            let denom = a * b * (a * a + b * b).powi(2);
+            w += sign / denom;
+            m += sign * (a * a + nu * b * b) / denom;
+        }
+    }
+    (16.0 / PI.powi(6) * w, 16.0 / PI.powi(4) * m)
+}
+
+#[test]
+fn simply_supported_plate_under_pressure_matches_navier() {
+    let (w_series, m_series) = navier_pressure(0.3);
+    assert!((w_series - 0.00406).abs() < 5e-6, "{w_series}");
+    let (a, h, q) = (1.0, 0.01, 1000.0);
+    let d = flexural_rigidity(common::STEEL_E, common::STEEL_NU, h);
+    for alternating in [false, true] {
+        let mut errors = Vec::new();
+        for n in [8, 16, 32] {
+            let (mut b, c) = common::square_plate("ss-pressure", a, h, 1);
+            b.v["shells"] = json!([]);
+            triangle_shell(&mut b, c, h, "steel", [n, n], alternating);
+            simply_support(&mut b, c);
+            b.v["loads"] = json!({"pressures": [{"shell": 0, "pressure": q}]});
+            let design = b.design().unwrap();
+            let s = flapmodal::statics::analyze_design(&design, "ss-pressure.json").unwrap();
+            let centre = s
+                .mesh
+                .nodes
+                .iter()
+                .position(|x| (x.x - 0.5).abs() < 1e-9 && (x.y - 0.5).abs() < 1e-9)
+                .unwrap();
+            let w = s.displacement[6 * centre + 2] / (q * a.powi(4) / d);
+            // M_x at the centre: the mean over the triangles around the centre node of
+            // their centroid moments, turned from each element frame (e1 along its first
+            // edge) to global x.
+            let around: Vec<f64> = s
+                .mesh
+                .triangles
+                .iter()
+                .zip(&s.shell_states)
+                .filter(|(t, _)| t.nodes.contains(&centre))
+                .map(|(t, st)| {
+                    let el = TriangleShellElement::new(
+                        t.nodes.map(|i| s.mesh.nodes[i]),
+                        h,
+                        &design.materials["steel"],
+                    );
+                    let frame = el.local_frame().unwrap();
+                    let (c1, c2) = (frame[(0, 0)], frame[(1, 0)]);
+                    let [m11, m22, m12] = st.bending;
+                    c1 * c1 * m11 + c2 * c2 * m22 + 2.0 * c1 * c2 * m12
+                })
+                .collect();
+            let m = around.iter().sum::<f64>() / around.len() as f64 / (q * a * a);
+            let reaction = s.result.reaction.force[2];
+            eprintln!(
+                "pressure {n}x{n}x2 (alternating {alternating}): w = {w:.6e} ({:+.3} %), M_x = {m:.5e} ({:+.3} %)",
+                100.0 * (w / w_series - 1.0),
+                100.0 * (m / m_series - 1.0)
+            );
+            // Equilibrium: the edges carry the whole load.
+            assert!(rel(reaction, -q * a * a) < 1e-9);
+            errors.push((rel(w, w_series), rel(m, m_series)));
+        }
+        // DKT is a Kirchhoff element: it converges to Navier's series itself. Within 1 % at
+        // 16 × 16 cells (deflection), error falling with refinement.
+        assert!(errors[1].0 < 0.01, "{errors:?}");
+        assert!(
+            errors[2].0 < errors[1].0 && errors[1].0 < errors[0].0,
+            "{errors:?}"
+        );
+        assert!(
+            errors[2].1 < errors[1].1 && errors[1].1 < errors[0].1,
+            "{errors:?}"
+        );
+        assert!(errors[2].1 < 0.02, "{errors:?}");
+    }
+}

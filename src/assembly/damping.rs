@@ -16,7 +16,7 @@ use nalgebra::Vector3;
 use sprs::{CsMat, TriMat};
 
 use super::scatter::congruence;
-use super::{with_beam_element, with_shell_element, System};
+use super::{with_beam_element, with_shell_element, with_triangle_element, System};
 use crate::design::damping::loss_factor_of;
 use crate::design::{Design, Joint};
 use crate::element::DOFS_PER_NODE;
@@ -163,6 +163,19 @@ pub fn assemble_damping(
         if eta > 0.0 {
             let k = with_shell_element(design, mesh, i, file, |el| el.stiffness())?;
             add_block(&s.nodes, k.as_slice(), 24, eta);
+            lossy = true;
+        }
+    }
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        let patch = &design.shells[t.patch];
+        let eta = loss_factor_of(
+            design,
+            patch.part.as_deref().unwrap_or(UNNAMED_SHELLS),
+            Some(&patch.material),
+        );
+        if eta > 0.0 {
+            let k = with_triangle_element(design, mesh, i, file, |el| el.stiffness())?;
+            add_block(&t.nodes, k.as_slice(), 18, eta);
             lossy = true;
         }
     }

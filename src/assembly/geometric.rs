@@ -12,20 +12,26 @@ use rayon::prelude::*;
 use sprs::CsMat;
 
 use super::scatter::{congruence, NodeBlockMatrix};
-use super::{with_beam_element, with_shell_element, System};
+use super::{with_beam_element, with_shell_element, with_triangle_element, System};
 use crate::design::Design;
-use crate::element::geometric::{beam_geometric_stiffness, shell_geometric_stiffness};
+use crate::element::geometric::{
+    beam_geometric_stiffness, shell_geometric_stiffness, triangle_geometric_stiffness,
+};
 use crate::error::Error;
 use crate::mesh::Mesh;
 
-/// Prestress resultants per mesh element (the order of `Mesh::beams` and `Mesh::shells`).
+/// Prestress resultants per mesh element (the order of `Mesh::beams`, and of the shell
+/// elements: `Mesh::shells` then `Mesh::triangles`, as [`Mesh::shell_element`]).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ElementPrestress {
     /// Axial force of each beam element, N, tension positive.
     pub beams: Vec<f64>,
-    /// Membrane forces `[N₁₁, N₂₂, N₁₂]` of each shell element, N/m, tension positive, in the
-    /// element frame of [`crate::element::shell::ShellElement::local_frame`] (e₁ bisecting the
-    /// diagonals, e₂ = e₃ × e₁, e₃ the normal along the diagonals' cross product).
+    /// Membrane forces `[N₁₁, N₂₂, N₁₂]` of each shell element (quads, then triangles), N/m,
+    /// tension positive, in the element frame: for a quad that of
+    /// [`crate::element::shell::ShellElement::local_frame`] (e₁ bisecting the diagonals,
+    /// e₂ = e₃ × e₁, e₃ the normal along the diagonals' cross product), for a triangle that
+    /// of [`crate::element::shell_triangle::TriangleShellElement::local_frame`] (e₁ along
+    /// edge 1→2).
     pub shells: Vec<[f64; 3]>,
 }
 
@@ -34,7 +40,7 @@ impl ElementPrestress {
     pub fn zero(mesh: &Mesh) -> Self {
         Self {
             beams: vec![0.0; mesh.beams.len()],
-            shells: vec![[0.0; 3]; mesh.shells.len()],
+            shells: vec![[0.0; 3]; mesh.shell_element_count()],
         }
     }
 
@@ -108,7 +114,7 @@ pub fn assemble_geometric_stiffness(
     );
     assert_eq!(
         prestress.shells.len(),
-        mesh.shells.len(),
+        mesh.shell_element_count(),
         "one membrane force per shell element"
     );
     let mut kb = NodeBlockMatrix::new(
@@ -116,7 +122,7 @@ pub fn assemble_geometric_stiffness(
         mesh.beams
             .iter()
             .map(|b| b.nodes.as_slice())
-            .chain(mesh.shells.iter().map(|s| s.nodes.as_slice())),
+            .chain(mesh.shell_elements().map(|(_, nodes)| nodes)),
         1,
     )
     .map_err(|(needed, available)| {
@@ -165,6 +171,29 @@ pub fn assemble_geometric_stiffness(
         for (i, k) in batch.zip(&mats) {
             if let Some(k) = k {
                 kb.add_element(&mesh.shells[i].nodes, k.as_slice());
+            }
+        }
+    }
+    let nq = mesh.shells.len();
+    for first in (0..mesh.triangles.len()).step_by(super::ELEMENT_BATCH) {
+        let batch = first..(first + super::ELEMENT_BATCH).min(mesh.triangles.len());
+        let mats: Vec<_> = batch
+            .clone()
+            .into_par_iter()
+            .map(|i| {
+                let n = prestress.shells[nq + i];
+                if n == [0.0; 3] {
+                    return Ok(None);
+                }
+                with_triangle_element(design, mesh, i, file, |el| {
+                    triangle_geometric_stiffness(el, n)
+                })
+                .map(Some)
+            })
+            .collect::<Result<_, Error>>()?;
+        for (i, k) in batch.zip(&mats) {
+            if let Some(k) = k {
+                kb.add_element(&mesh.triangles[i].nodes, k.as_slice());
             }
         }
     }

@@ -27,6 +27,7 @@ use serde::{Deserialize, Serialize};
 use super::Design;
 use crate::assembly::geometric::ElementPrestress;
 use crate::element::shell::ShellElement;
+use crate::element::shell_triangle::TriangleShellElement;
 use crate::error::Error;
 use crate::mesh::Mesh;
 
@@ -276,25 +277,35 @@ pub fn element_prestress(
         .collect();
     let beams = mesh.beams.iter().map(|b| line_force[b.line]).collect();
     let shells = mesh
-        .shells
-        .iter()
-        .map(|s| {
-            let force = patch_force[s.patch];
+        .shell_elements()
+        .map(|(patch_index, nodes)| {
+            let force = patch_force[patch_index];
             if force == [0.0; 3] {
                 return Ok(force);
             }
-            let patch = &design.shells[s.patch];
-            let el = ShellElement::new(
-                s.nodes.map(|n| mesh.nodes[n]),
-                patch.thickness,
-                &design.materials[&patch.material],
-            );
-            let frame = el.local_frame().map_err(|source| Error::Element {
+            let patch = &design.shells[patch_index];
+            let material = &design.materials[&patch.material];
+            let frame = match *nodes {
+                [a, b, c, d] => ShellElement::new(
+                    [a, b, c, d].map(|n| mesh.nodes[n]),
+                    patch.thickness,
+                    material,
+                )
+                .local_frame(),
+                [a, b, c] => TriangleShellElement::new(
+                    [a, b, c].map(|n| mesh.nodes[n]),
+                    patch.thickness,
+                    material,
+                )
+                .local_frame(),
+                _ => unreachable!("shell elements have 3 or 4 nodes"),
+            }
+            .map_err(|source| Error::Element {
                 file: file.to_string(),
-                path: format!("shells[{}]", s.patch),
+                path: format!("shells[{patch_index}]"),
                 source,
             })?;
-            let (e1, e2) = &axes[s.patch];
+            let (e1, e2) = &axes[patch_index];
             Ok(crate::element::geometric::membrane_force_in_frame(
                 force,
                 (e1, e2),

@@ -32,9 +32,12 @@
 //!   the established, locking-free and cheaper choice (9 bending DOFs, no bubble, no tying),
 //!   converges like MITC4 for plate bending and vibration, and its stiffness is independent
 //!   of the shear modulus. Plain MITC3 would be the Mindlin alternative but still locks. The
-//!   price: DKT has no transverse shear, so for thick plates (span/thickness ≲ 20) it is the
-//!   Kirchhoff answer — slightly stiffer than MITC4's Mindlin one (tests: at a/h = 10 a
-//!   simply supported plate's centre deflection is 0.7 % below MITC4's).
+//!   price: DKT has no transverse shear, so for thick plates (span/thickness ≲ 20) it gives
+//!   the Kirchhoff answer, stiffer than MITC4's Mindlin one by the shear deformation (a few
+//!   percent in the first modes of a plate at a/h = 10). As the elements approach the
+//!   thickness, a DKT–MITC4 mixture is therefore slightly inconsistent; at element sizes well
+//!   above it (tests: 12.5 h) a mixed mesh agrees with the pure quad mesh within the quad
+//!   mesh's own discretisation error.
 //! - **Mass** (consistent): `ρh LᵀL` for the three translations and `ρh³/12 LᵀL` for the two
 //!   bending rotations, `L` the linear (area-coordinate) interpolation of the nodal values;
 //!   the drilling rotation is massless (M is positive semi-definite), as in the
@@ -42,7 +45,8 @@
 //!   invariant under the rotation to global axes and exact for rigid translations and
 //!   rotations. DKT defines `w` only at the nodes and edges (its rotations are interpolated
 //!   independently), so the linear `w` is the natural consistent choice; frequencies converge
-//!   at the rate of the stiffness (FV16 within 1 % at 12 × 12 × 2 triangles: tests).
+//!   at O(h²) (tests: NAFEMS FV16 within 1.7 % at 12 × 12 × 2 triangles, 1.0 % at
+//!   16 × 16 × 2).
 //! - **Pressure**: consistent `p ∫ Lᵢ dA = pA/3` on each node's `w`.
 //!
 //! DOF order per node `[ux, uy, uz, rx, ry, rz]`, node-major, global axes. SI units.

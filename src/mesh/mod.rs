@@ -368,6 +368,33 @@ impl Mesh {
         self.nodes.len()
     }
 
+    /// Number of shell elements of both kinds. Per-shell-element results (stress states,
+    /// prestress resultants, VTU cells) list the 4-node shells of [`Mesh::shells`] first,
+    /// then the 3-node shells of [`Mesh::triangles`]: shell element `k` is quad `k` for
+    /// `k < shells.len()`, else triangle `k − shells.len()`.
+    pub fn shell_element_count(&self) -> usize {
+        self.shells.len() + self.triangles.len()
+    }
+
+    /// Design patch and nodes of shell element `k` (quads, then triangles).
+    pub fn shell_element(&self, k: usize) -> (usize, &[usize]) {
+        match self.shells.get(k) {
+            Some(q) => (q.patch, &q.nodes),
+            None => {
+                let t = &self.triangles[k - self.shells.len()];
+                (t.patch, &t.nodes)
+            }
+        }
+    }
+
+    /// Design patch and nodes of every shell element, quads then triangles.
+    pub fn shell_elements(&self) -> impl Iterator<Item = (usize, &[usize])> + '_ {
+        self.shells
+            .iter()
+            .map(|q| (q.patch, q.nodes.as_slice()))
+            .chain(self.triangles.iter().map(|t| (t.patch, t.nodes.as_slice())))
+    }
+
     /// The nodes a support selector picks, ascending. `path` and `file` name it in errors.
     pub fn select(
         &self,

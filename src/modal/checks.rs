@@ -45,6 +45,7 @@ use super::naming::ModelNames;
 use super::{ModalResult, Mode};
 use crate::design::Design;
 use crate::element::shell::ShellElement;
+use crate::element::shell_triangle::TriangleShellElement;
 use crate::mesh::Mesh;
 
 /// Density band, kg/m³.
@@ -100,6 +101,28 @@ pub fn model_warnings(design: &Design, mesh: &Mesh, names: &ModelNames) -> Vec<S
         if q.warping > 1e-6 {
             warped += 1;
         }
+    }
+    let mut slivers = 0usize;
+    for t in &mesh.triangles {
+        let patch = &design.shells[t.patch];
+        let q = TriangleShellElement {
+            x: t.nodes.map(|i| mesh.nodes[i]),
+            thickness: patch.thickness,
+            material: &design.materials[&patch.material],
+        }
+        .quality();
+        if q.aspect_ratio > 10.0 {
+            bad_aspect += 1;
+            worst_aspect = worst_aspect.max(q.aspect_ratio);
+        }
+        if q.min_angle_deg < 10.0 || q.max_angle_deg > 160.0 {
+            slivers += 1;
+        }
+    }
+    if slivers > 0 {
+        w.push(format!(
+            "{slivers} triangular shell elements have an angle below 10° or above 160° (slivers): their membrane and bending strains are poorly resolved"
+        ));
     }
     if bad_aspect > 0 {
         w.push(format!(
@@ -441,8 +464,8 @@ fn connection_warnings(design: &Design, mesh: &Mesh, names: &ModelNames, w: &mut
         line_nodes[b.line].extend(b.nodes);
     }
     let mut patch_nodes: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); design.shells.len()];
-    for s in &mesh.shells {
-        patch_nodes[s.patch].extend(s.nodes);
+    for (patch, nodes) in mesh.shell_elements() {
+        patch_nodes[patch].extend(nodes.iter().copied());
     }
     // Nodes of `set` on segment c–d, within the overlap [t0, t1] measured from a along u.
     let on_overlap = |set: &BTreeSet<usize>,

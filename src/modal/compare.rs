@@ -176,6 +176,7 @@ fn meshes_correspond(a: &ModalAnalysis, b: &ModalAnalysis) -> bool {
             .iter()
             .zip(&b.mesh.shells)
             .all(|(x, y)| x.nodes == y.nodes)
+        && a.mesh.triangles == b.mesh.triangles
 }
 
 /// Strain-energy signature similarity of two modes: Σₚ min(eₐ,ₚ, e_b,ₚ) over the parts

@@ -16,7 +16,7 @@ use std::collections::BTreeMap;
 use nalgebra::{DVector, Vector3};
 use rayon::prelude::*;
 
-use crate::assembly::{with_beam_element, with_shell_element};
+use crate::assembly::{with_beam_element, with_shell_element, with_triangle_element};
 use crate::design::Design;
 use crate::element::DOFS_PER_NODE;
 use crate::error::Error;
@@ -95,6 +95,19 @@ pub fn strain_energy_by_part(
         })
         .collect();
 
+    let triangles: Vec<Result<Vec<f64>, Error>> = (0..mesh.triangles.len())
+        .into_par_iter()
+        .map(|i| {
+            with_triangle_element(design, mesh, i, file, |el| {
+                Ok(energies(
+                    &mesh.triangles[i].nodes,
+                    el.stiffness()?.as_slice(),
+                    18,
+                ))
+            })
+        })
+        .collect();
+
     let mut by_part: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); modes];
     let mut add = |part: &str, e: &[f64]| {
         for (mode, &value) in by_part.iter_mut().zip(e) {
@@ -106,6 +119,10 @@ pub fn strain_energy_by_part(
         add(part.unwrap_or(UNNAMED_BEAMS), &e?);
     }
     for (record, e) in mesh.shells.iter().zip(shells) {
+        let part = design.shells[record.patch].part.as_deref();
+        add(part.unwrap_or(UNNAMED_SHELLS), &e?);
+    }
+    for (record, e) in mesh.triangles.iter().zip(triangles) {
         let part = design.shells[record.patch].part.as_deref();
         add(part.unwrap_or(UNNAMED_SHELLS), &e?);
     }

@@ -650,7 +650,7 @@ pub fn analyze_named(
         name: design.name.clone(),
         dofs: system.reduction.reduced_dofs(),
         nodes: mesh.node_count(),
-        elements: mesh.beams.len() + mesh.shells.len(),
+        elements: mesh.beams.len() + mesh.shell_element_count(),
         total_mass,
         rayleigh,
         complex_modes: complex_method,

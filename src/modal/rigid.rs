@@ -50,7 +50,7 @@ pub fn deformation_ratio(design: &Design, mesh: &Mesh, shape: &[f64]) -> f64 {
         .beams
         .iter()
         .map(|b| &b.nodes[..])
-        .chain(mesh.shells.iter().map(|s| &s.nodes[..]));
+        .chain(mesh.shell_elements().map(|(_, nodes)| nodes));
     for nodes in elements {
         nodes_buf.clear();
         nodes_buf.extend_from_slice(nodes);

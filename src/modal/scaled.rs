@@ -74,11 +74,14 @@ pub fn node_parts(design: &Design, mesh: &Mesh, names: &ModelNames) -> Vec<Strin
             }
         }
     }
-    for s in &mesh.shells {
-        for &n in &s.nodes {
+    for (patch_index, nodes) in mesh.shell_elements() {
+        for &n in nodes {
             if parts[n].is_none() {
-                let patch = &design.shells[s.patch];
-                parts[n] = Some(label(patch.part.as_deref(), format!("shells[{}]", s.patch)));
+                let patch = &design.shells[patch_index];
+                parts[n] = Some(label(
+                    patch.part.as_deref(),
+                    format!("shells[{patch_index}]"),
+                ));
             }
         }
     }

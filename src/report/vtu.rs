@@ -13,8 +13,9 @@
 //! the warp filter follows because every step has the same array name. Shapes are
 //! mass-normalised (φᵀMφ = 1, m·kg^-½), so only relative amplitudes mean anything.
 //!
-//! Cells: beams are `VTK_LINE` (3), shells `VTK_QUAD` (9) with the mesh's counter-clockwise node
-//! order; cell data `element_kind` (0 beam, 1 shell) and `feature` (index of the design's beam
+//! Cells: beams are `VTK_LINE` (3), then 4-node shells `VTK_QUAD` (9), then 3-node shells
+//! `VTK_TRIANGLE` (5), all with the mesh's counter-clockwise node order; cell data
+//! `element_kind` (0 beam, 1 shell of either kind) and `feature` (index of the design's beam
 //! line or shell patch). Format: VTK File Formats, "XML File Formats" (Kitware, VTK User's
 //! Guide, 11th ed.).
 
@@ -32,6 +33,8 @@ use crate::report::write_atomic;
 pub const VTK_LINE: u8 = 3;
 /// VTK cell type of a 4-node quadrilateral.
 pub const VTK_QUAD: u8 = 9;
+/// VTK cell type of a 3-node triangle.
+pub const VTK_TRIANGLE: u8 = 5;
 
 /// Writes `modes.vtu`, `mode_<i>.vtu` (i = 1…N) and `modes.pvd` into `dir`.
 /// `shapes[i]` has 6 values per node (ux, uy, uz, rx, ry, rz); `frequencies_hz[i]` is its
@@ -177,7 +180,10 @@ fn validate(mesh: &Mesh, shapes: &[Vec<f64>], frequencies_hz: &[f64]) -> Result<
         .beams
         .iter()
         .flat_map(|b| b.nodes)
-        .chain(mesh.shells.iter().flat_map(|s| s.nodes))
+        .chain(
+            mesh.shell_elements()
+                .flat_map(|(_, nodes)| nodes.iter().copied()),
+        )
         .any(|i| i >= n);
     if bad {
         return Err("an element refers to a node outside the mesh".into());
@@ -203,7 +209,7 @@ fn piece_open(s: &mut String, mesh: &Mesh) {
         s,
         "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
         mesh.nodes.len(),
-        mesh.beams.len() + mesh.shells.len()
+        mesh.beams.len() + mesh.shell_element_count()
     );
 }
 
@@ -283,7 +289,7 @@ fn geometry_xml(mesh: &Mesh) -> String {
         &mut s,
         std::iter::repeat(0)
             .take(mesh.beams.len())
-            .chain(std::iter::repeat(1).take(mesh.shells.len())),
+            .chain(std::iter::repeat(1).take(mesh.shell_element_count())),
         24,
         push_integer,
     );
@@ -294,7 +300,7 @@ fn geometry_xml(mesh: &Mesh) -> String {
         mesh.beams
             .iter()
             .map(|b| b.line)
-            .chain(mesh.shells.iter().map(|q| q.patch)),
+            .chain(mesh.shell_elements().map(|(patch, _)| patch)),
         24,
         push_integer,
     );
@@ -315,18 +321,20 @@ fn geometry_xml(mesh: &Mesh) -> String {
     s.push_str("        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
     write_values(
         &mut s,
-        mesh.beams
-            .iter()
-            .flat_map(|b| b.nodes)
-            .chain(mesh.shells.iter().flat_map(|q| q.nodes)),
+        mesh.beams.iter().flat_map(|b| b.nodes).chain(
+            mesh.shell_elements()
+                .flat_map(|(_, nodes)| nodes.iter().copied()),
+        ),
         16,
         push_integer,
     );
     s.push_str("        </DataArray>\n");
     s.push_str("        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    let quads_end = 2 * mesh.beams.len() + 4 * mesh.shells.len();
     let offsets = (1..=mesh.beams.len())
         .map(|k| 2 * k)
-        .chain((1..=mesh.shells.len()).map(|k| 2 * mesh.beams.len() + 4 * k));
+        .chain((1..=mesh.shells.len()).map(|k| 2 * mesh.beams.len() + 4 * k))
+        .chain((1..=mesh.triangles.len()).map(|k| quads_end + 3 * k));
     write_values(&mut s, offsets, 16, push_integer);
     s.push_str("        </DataArray>\n");
     s.push_str("        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
@@ -334,7 +342,8 @@ fn geometry_xml(mesh: &Mesh) -> String {
         &mut s,
         std::iter::repeat(VTK_LINE)
             .take(mesh.beams.len())
-            .chain(std::iter::repeat(VTK_QUAD).take(mesh.shells.len())),
+            .chain(std::iter::repeat(VTK_QUAD).take(mesh.shells.len()))
+            .chain(std::iter::repeat(VTK_TRIANGLE).take(mesh.triangles.len())),
         24,
         push_integer,
     );
@@ -344,7 +353,7 @@ fn geometry_xml(mesh: &Mesh) -> String {
 }
 
 /// A cell array of a static report: name, components per cell, values in cell order (beams,
-/// then shells).
+/// then quads, then triangles).
 pub type CellArray = (String, usize, Vec<f64>);
 
 /// Writes `static.vtu` into `dir`: the mesh with point arrays `displacement` (m), `rotation`
@@ -361,7 +370,7 @@ pub fn write_static_vtu(
         source: std::io::Error::new(std::io::ErrorKind::InvalidData, message),
     };
     validate(mesh, &[displacement.to_vec()], &[0.0]).map_err(fail)?;
-    let n_cells = mesh.beams.len() + mesh.shells.len();
+    let n_cells = mesh.beams.len() + mesh.shell_element_count();
     let mut extra = String::new();
     for (name, components, values) in cells {
         if values.len() != components * n_cells || values.iter().any(|v| !v.is_finite()) {
@@ -397,7 +406,7 @@ pub fn write_static_vtu(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{BeamRecord, ShellRecord};
+    use crate::mesh::{BeamRecord, ShellRecord, TriangleRecord};
     use nalgebra::Vector3;
 
     /// A unit square shell with a beam hanging from one corner: 5 nodes, 2 cells.
@@ -457,6 +466,35 @@ mod tests {
         assert_eq!(numbers("mode_1_rotation")[..4], [1.5, 2.0, 2.5, 4.5]);
         let one = std::fs::read_to_string(dir.path().join("mode_1.vtu")).unwrap();
         assert!(one.contains("Name=\"frequency_hz\" NumberOfTuples=\"1\""));
+    }
+
+    #[test]
+    fn triangles_follow_the_quads_as_vtk_triangles() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut mesh = mixed_mesh();
+        mesh.nodes.push(Vector3::new(2.0, 0.0, 0.0));
+        mesh.triangles.push(TriangleRecord {
+            nodes: [1, 5, 2],
+            patch: 1,
+        });
+        write_modes_vtu(dir.path(), &mesh, &[vec![0.0; 36]], &[1.0]).unwrap();
+        let text = std::fs::read_to_string(dir.path().join("modes.vtu")).unwrap();
+        let array = |name: &str| {
+            let at = text.find(&format!("Name=\"{name}\"")).unwrap();
+            let open = text[at..].find('>').unwrap() + at + 1;
+            let close = text[open..].find("</DataArray>").unwrap() + open;
+            text[open..close]
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        // VTK File Formats: VTK_TRIANGLE = 5; offsets run on: 2, 2 + 4, 6 + 3.
+        assert_eq!(array("connectivity"), "4 0 0 1 2 3 1 5 2");
+        assert_eq!(array("offsets"), "2 6 9");
+        assert_eq!(array("types"), "3 9 5");
+        assert_eq!(array("element_kind"), "0 1 1");
+        assert_eq!(array("feature"), "0 0 1");
+        assert!(text.contains("NumberOfCells=\"3\""));
     }
 
     #[test]

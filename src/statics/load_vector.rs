@@ -11,7 +11,7 @@
 //!   the bilinear edge interpolation (no moments: the shell's rotations are independent
 //!   fields). Where a beam element lies on a shell edge the beam takes the load, once;
 //! - pressures: [`ShellElement::pressure_load`](crate::element::shell::ShellElement::pressure_load)
-//!   per element, along each element's own normal.
+//!   per element (`pA/3` per node for a 3-node shell), along each element's own normal.
 //!
 //! The load then enters the reduced system as `Tᵀ f`, the same master–slave transformation
 //! as K, so a load on a rigid-link slave or a joint point reaches its master correctly.
@@ -21,7 +21,7 @@ use std::collections::BTreeSet;
 use nalgebra::Vector3;
 use sprs::CsMat;
 
-use crate::assembly::{with_beam_element, with_shell_element};
+use crate::assembly::{with_beam_element, with_shell_element, with_triangle_element};
 use crate::design::loads::{LineTarget, Loads};
 use crate::design::Design;
 use crate::element::DOFS_PER_NODE;
@@ -113,9 +113,10 @@ pub(crate) fn line_load_targets(
                 }
             }
             let mut edges: BTreeSet<[usize; 2]> = BTreeSet::new();
-            for s in &mesh.shells {
-                for k in 0..4 {
-                    let mut edge = [s.nodes[k], s.nodes[(k + 1) % 4]];
+            for (_, nodes) in mesh.shell_elements() {
+                let n = nodes.len();
+                for k in 0..n {
+                    let mut edge = [nodes[k], nodes[(k + 1) % n]];
                     if on[edge[0]] && on[edge[1]] {
                         edge.sort_unstable();
                         if !beam_edges.contains(&edge) {
@@ -222,6 +223,18 @@ pub fn load_vector(
             }
             let nodal =
                 with_shell_element(design, mesh, e, file, |el| el.pressure_load(pr.pressure))?;
+            for (k, &node) in rec.nodes.iter().enumerate() {
+                for c in 0..DOFS_PER_NODE {
+                    f[node * DOFS_PER_NODE + c] += nodal[DOFS_PER_NODE * k + c];
+                }
+            }
+        }
+        for (e, rec) in mesh.triangles.iter().enumerate() {
+            if rec.patch != pr.shell {
+                continue;
+            }
+            let nodal =
+                with_triangle_element(design, mesh, e, file, |el| el.pressure_load(pr.pressure))?;
             for (k, &node) in rec.nodes.iter().enumerate() {
                 for c in 0..DOFS_PER_NODE {
                     f[node * DOFS_PER_NODE + c] += nodal[DOFS_PER_NODE * k + c];

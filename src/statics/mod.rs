@@ -430,8 +430,8 @@ fn shell_summaries(
             max_membrane_force: 0.0,
         })
         .collect();
-    for (rec, state) in mesh.shells.iter().zip(states) {
-        let s = &mut out[rec.patch];
+    for ((patch, nodes), state) in mesh.shell_elements().zip(states) {
+        let s = &mut out[patch];
         for (k, &vm) in state.von_mises.iter().enumerate() {
             if vm > s.max_von_mises {
                 s.max_von_mises = vm;
@@ -445,7 +445,7 @@ fn shell_summaries(
         s.max_membrane_force = s
             .max_membrane_force
             .max(recovery::principal_magnitude(&state.membrane));
-        for &n in &rec.nodes {
+        for &n in nodes {
             s.max_displacement = s.max_displacement.max(translation(n).norm());
         }
     }

@@ -9,7 +9,9 @@
 //!   moment); general section with `c_y`, `c_z`: the rectangle formula (exact for sections
 //!   with a corner at both extremes, an upper bound otherwise); without them, none.
 //! - Shells: membrane forces and bending moments at each element's centroid
-//!   ([`ShellElement::stress_resultants`](crate::element::shell::ShellElement::stress_resultants)),
+//!   ([`ShellElement::stress_resultants`](crate::element::shell::ShellElement::stress_resultants),
+//!   [`TriangleShellElement::stress_resultants`](crate::element::shell_triangle::TriangleShellElement::stress_resultants)
+//!   for the 3-node shell),
 //!   surface stresses `σ = N/h ± 6M/h²` on the top (`+e3`) and bottom faces and their von Mises
 //!   stress `√(σ₁₁² − σ₁₁σ₂₂ + σ₂₂² + 3σ₁₂²)` (plane stress).
 //!
@@ -18,9 +20,10 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use crate::assembly::{with_beam_element, with_shell_element};
+use crate::assembly::{with_beam_element, with_shell_element, with_triangle_element};
 use crate::design::{Design, SectionSpec};
 use crate::element::beam::SectionForces;
+use crate::element::shell::ShellResultants;
 use crate::element::DOFS_PER_NODE;
 use crate::error::Error;
 use crate::mesh::Mesh;
@@ -156,34 +159,38 @@ pub fn beam_states(
         .collect()
 }
 
-/// Membrane forces, moments and surface von Mises stresses of every mesh shell element.
+/// Membrane forces, moments and surface von Mises stresses of every mesh shell element, in
+/// the order of [`Mesh::shell_element`] (quads, then triangles).
 pub fn shell_states(
     design: &Design,
     mesh: &Mesh,
     u: &[f64],
     file: &str,
 ) -> Result<Vec<ShellElementState>, Error> {
-    (0..mesh.shells.len())
+    let nq = mesh.shells.len();
+    (0..mesh.shell_element_count())
         .into_par_iter()
         .map(|e| {
-            let rec = &mesh.shells[e];
-            let h = design.shells[rec.patch].thickness;
-            with_shell_element(design, mesh, e, file, |el| {
-                let r = el.stress_resultants(&gather::<24>(&rec.nodes, u))?;
-                let surface = |sign: f64| -> [f64; 3] {
-                    std::array::from_fn(|k| r.membrane[k] / h + sign * 6.0 * r.bending[k] / (h * h))
-                };
-                Ok(ShellElementState {
-                    membrane: r.membrane,
-                    bending: r.bending,
-                    von_mises: [von_mises(surface(1.0)), von_mises(surface(-1.0))],
-                    centroid: rec
-                        .nodes
-                        .iter()
-                        .map(|&n| mesh.nodes[n])
-                        .sum::<Vector3<f64>>()
-                        / 4.0,
-                })
+            let (patch, nodes) = mesh.shell_element(e);
+            let h = design.shells[patch].thickness;
+            let r: ShellResultants = if e < nq {
+                with_shell_element(design, mesh, e, file, |el| {
+                    el.stress_resultants(&gather::<24>(nodes, u))
+                })?
+            } else {
+                with_triangle_element(design, mesh, e - nq, file, |el| {
+                    el.stress_resultants(&gather::<18>(nodes, u))
+                })?
+            };
+            let surface = |sign: f64| -> [f64; 3] {
+                std::array::from_fn(|k| r.membrane[k] / h + sign * 6.0 * r.bending[k] / (h * h))
+            };
+            Ok(ShellElementState {
+                membrane: r.membrane,
+                bending: r.bending,
+                von_mises: [von_mises(surface(1.0)), von_mises(surface(-1.0))],
+                centroid: nodes.iter().map(|&n| mesh.nodes[n]).sum::<Vector3<f64>>()
+                    / nodes.len() as f64,
             })
         })
         .collect()
@@ -195,9 +202,9 @@ pub struct ElementResultants {
     /// Axial force of each mesh beam element (N, tension positive): the mean of its two end
     /// values (they differ only by an axial distributed load).
     pub beam_axial_force: Vec<f64>,
-    /// `[N11, N22, N12]` (N/m) of each mesh shell element at its centroid, in the element
-    /// frame of [`ShellElement::local_frame`](crate::element::shell::ShellElement::local_frame)
-    /// (e1 bisecting the diagonals, e2 = e3 × e1, e3 the normal).
+    /// `[N11, N22, N12]` (N/m) of each mesh shell element (quads, then triangles) at its
+    /// centroid, in the element frame (see
+    /// [`ElementPrestress::shells`](crate::assembly::geometric::ElementPrestress::shells)).
     pub shell_membrane_force: Vec<[f64; 3]>,
 }
 

@@ -568,6 +568,14 @@ mod tests {
     }
 
     #[test]
+    fn free_edges_of_a_quad_and_a_collapsed_triangle() {
+        // A triangle is drawn as the collapsed quad [a, b, c, c]: its zero-length edge is no
+        // edge; the shared edge 1–2 is interior.
+        let e = free_edges(&[[0, 1, 2, 3], [1, 4, 2, 2]]);
+        assert_eq!(e, vec![[0, 1], [0, 3], [1, 4], [2, 3], [2, 4]]);
+    }
+
+    #[test]
     fn free_edges_of_two_quads() {
         // Two quads sharing edge 1–2: 8 edges, one shared, so 6 free.
         let e = free_edges(&[[0, 1, 2, 3], [1, 4, 5, 2]]);

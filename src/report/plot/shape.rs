@@ -64,6 +64,9 @@ pub(super) struct ModeShapeFigure<'a> {
     /// |u| / max |u| per node.
     level: Vec<f64>,
     beams: Vec<[usize; 2]>,
+    /// Shell elements as node quadruples; a triangle `[a, b, c]` is the collapsed
+    /// quadrilateral `[a, b, c, c]` (its bilinear facets then fill the triangle, and the
+    /// zero-length edge `c–c` is skipped wherever edges are used).
     shells: Vec<[usize; 4]>,
     /// Free edges of the shell patches, for the undeformed outline.
     shell_boundary: Vec<[usize; 2]>,
@@ -111,7 +114,7 @@ impl<'a> ModeShapeFigure<'a> {
         }
         let in_range = |ids: &[usize]| ids.iter().all(|&i| i < n);
         if !mesh.beams.iter().all(|b| in_range(&b.nodes))
-            || !mesh.shells.iter().all(|s| in_range(&s.nodes))
+            || !mesh.shell_elements().all(|(_, nodes)| in_range(nodes))
         {
             return Err("an element refers to a node outside the mesh".into());
         }
@@ -154,7 +157,15 @@ impl<'a> ModeShapeFigure<'a> {
             ),
             _ => "The shape has no nodal translation (rotations only) · grey: undeformed".into(),
         };
-        let shells: Vec<[usize; 4]> = mesh.shells.iter().map(|s| s.nodes).collect();
+        let shells: Vec<[usize; 4]> = mesh
+            .shells
+            .iter()
+            .map(|s| s.nodes)
+            .chain(mesh.triangles.iter().map(|t| {
+                let [a, b, c] = t.nodes;
+                [a, b, c, c]
+            }))
+            .collect();
         let detail = symbols.detail.as_ref().and_then(|(name, nodes)| {
             let nodes: Vec<usize> = nodes.iter().copied().filter(|&i| i < n).collect();
             let pts: Vec<Vector3<f64>> = nodes.iter().map(|&i| mesh.nodes[i]).collect();
@@ -728,12 +739,16 @@ fn bounding_box(points: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
     (lo, hi)
 }
 
-/// Edges used by exactly one shell, in a deterministic order.
+/// Edges used by exactly one shell, in a deterministic order (collapsed edges of triangles
+/// skipped).
 pub(super) fn free_edges(shells: &[[usize; 4]]) -> Vec<[usize; 2]> {
     let mut count = std::collections::BTreeMap::<[usize; 2], usize>::new();
     for s in shells {
         for j in 0..4 {
             let (a, b) = (s[j], s[(j + 1) % 4]);
+            if a == b {
+                continue;
+            }
             *count.entry([a.min(b), a.max(b)]).or_default() += 1;
         }
     }
@@ -759,13 +774,18 @@ fn mean_shell_edge(shells: &[[usize; 4]], screen: &[(f64, f64)]) -> f64 {
         return 0.0;
     }
     let mut sum = 0.0;
+    let mut edges = 0usize;
     for s in shells {
         for j in 0..4 {
+            if s[j] == s[(j + 1) % 4] {
+                continue;
+            }
             let (p, q) = (screen[s[j]], screen[s[(j + 1) % 4]]);
             sum += (q.0 - p.0).hypot(q.1 - p.1);
+            edges += 1;
         }
     }
-    sum / (4 * shells.len()) as f64
+    sum / edges.max(1) as f64
 }
 
 // ---------------------------------------------------------------------------------------------
