@@ -815,3 +815,145 @@ fn simply_supported_plate_under_pressure_matches_navier() {
         assert!(errors[2].1 < 0.02, "{errors:?}");
     }
 }
+
+// ───────────────────────────── CalculiX export ─────────────────────────────
+
+/// FV16 with all six DOFs free (as `tests/export_calculix.rs` exports it: ccx's shells have
+/// no separate in-plane restraint), triangles or a mixture.
+fn fv16_full(n: usize, kind: &dyn Fn(usize) -> Option<bool>) -> Builder {
+    let mut b = fv16(n, kind);
+    b.v["supports"] = json!([]);
+    b.support_line(0, 6, &["ux", "uy", "uz", "rx", "ry", "rz"]);
+    b
+}
+
+fn export(b: &Builder, modes: usize) -> (flapmodal::mesh::Mesh, String) {
+    let d = b.design().unwrap();
+    let mesh = flapmodal::mesh::Mesh::generate(&d, "fv16.json").unwrap();
+    let text = flapmodal::export::calculix::write_inp(&d, &mesh, modes, "fv16.json").unwrap();
+    (mesh, text)
+}
+
+#[test]
+fn triangles_export_as_s6_with_shared_midside_nodes() {
+    let (mesh, text) = export(&fv16_full(4, &|k| (k != 0).then_some(false)), 6);
+    // 4 × 4 cells: one quad patch (2 × 2), three triangle patches of 8 triangles.
+    assert_eq!(mesh.shells.len(), 4);
+    assert_eq!(mesh.triangles.len(), 24);
+    let s6: Vec<Vec<usize>> = text
+        .split("*ELEMENT, TYPE=S6")
+        .skip(1)
+        .flat_map(|block| {
+            block
+                .lines()
+                .skip(1)
+                .take_while(|l| !l.starts_with('*'))
+                .map(|l| {
+                    l.split(',')
+                        .map(|f| f.trim().parse::<usize>().unwrap())
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(s6.len(), 24);
+    // Each triangle edge has one midside node at its midpoint, shared by the triangles on it:
+    // edges = (3 × 24 + boundary edges) / 2, counted from the mesh.
+    let mut edges = std::collections::BTreeSet::new();
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t.nodes[k], t.nodes[(k + 1) % 3]);
+            edges.insert([a.min(b), a.max(b)]);
+        }
+    }
+    let mids: std::collections::BTreeSet<usize> = s6.iter().flat_map(|e| e[4..].to_vec()).collect();
+    assert_eq!(mids.len(), edges.len());
+    assert!(mids.iter().all(|&m| m > mesh.nodes.len()));
+    // The quads become S8R sharing the midside nodes of the edges they have in common with
+    // the triangles (2 cells along each of the quad patch's two inner sides).
+    assert!(text.contains("*ELEMENT, TYPE=S8R") && !text.contains("TYPE=S4,"));
+    let s8: Vec<Vec<usize>> = text
+        .split("*ELEMENT, TYPE=S8R")
+        .skip(1)
+        .flat_map(|block| {
+            block
+                .lines()
+                .skip(1)
+                .take_while(|l| !l.starts_with('*'))
+                .map(|l| {
+                    l.split(',')
+                        .map(|f| f.trim().parse::<usize>().unwrap())
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(s8.len(), 4);
+    let quad_mids: std::collections::BTreeSet<usize> =
+        s8.iter().flat_map(|e| e[5..].to_vec()).collect();
+    assert_eq!(quad_mids.intersection(&mids).count(), 4);
+}
+
+#[test]
+fn ccx_s6_export_of_a_triangle_plate_agrees_with_flapmodal() {
+    if !common::ccx::available("ccx_s6_export_of_a_triangle_plate_agrees_with_flapmodal") {
+        return;
+    }
+    // ccx's S6 at 24 × 24 cells against the converged thin-plate row (docs/references.md).
+    let (_, text) = export(&fv16_full(24, &|_| Some(false)), 6);
+    let fine = common::ccx::frequencies(&common::ccx::run(&text));
+    for k in 0..6 {
+        eprintln!(
+            "ccx S6 24x24: mode {}: {:.5} vs converged {:.4} ({:+.3} %)",
+            k + 1,
+            fine[k],
+            FV16[k],
+            100.0 * (fine[k] / FV16[k] - 1.0)
+        );
+    }
+    let mut largest_difference = [0.0; 2];
+    for (case, (label, kind)) in [
+        (
+            "triangles",
+            &(|_| Some(false)) as &dyn Fn(usize) -> Option<bool>,
+        ),
+        ("mixed", &|k| (k == 1 || k == 2).then_some(false)),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let b = fv16_full(12, kind);
+        let (_, text) = export(&b, 6);
+        let dat = common::ccx::run(&text);
+        let ccx = common::ccx::frequencies(&dat);
+        let ours = elastic_hz(&b, 6);
+        for k in 0..6 {
+            eprintln!(
+                "{label} 12x12: mode {}: ccx {:.5} flapmodal {:.5} ({:+.3} %), converged {:.4} (ccx {:+.3} %)",
+                k + 1,
+                ccx[k],
+                ours[k],
+                100.0 * (ccx[k] / ours[k] - 1.0),
+                FV16[k],
+                100.0 * (ccx[k] / FV16[k] - 1.0)
+            );
+            let d = (ccx[k] - ours[k]) / ours[k];
+            // ccx's one-layer C3D15 / C3D20R expansion converges from above (as its S4 does,
+            // tests/export_calculix.rs): never more than round-off below flapmodal.
+            assert!(d > -0.005, "{label} mode {}: {d}", k + 1);
+            largest_difference[case] = f64::max(largest_difference[case], d.abs());
+            if case == 0 {
+                // ccx's error shrinks from 12 × 12 to 24 × 24 cells, and there it is within
+                // 1 % of the converged row: the two codes share the limit.
+                assert!(rel(fine[k], FV16[k]) < rel(ccx[k], FV16[k]));
+                assert!(rel(fine[k], FV16[k]) < 0.01, "mode {}", k + 1);
+            }
+        }
+    }
+    // The S6/S8R interface adds no difference of its own: the mixed deck differs from
+    // flapmodal no more than the pure triangle deck does.
+    assert!(
+        largest_difference[1] <= largest_difference[0],
+        "{largest_difference:?}"
+    );
+}

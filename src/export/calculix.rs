@@ -20,6 +20,12 @@
 //!   frequency step (`SECTION=GENERAL` needs the user element `U1`, which refuses dynamics);
 //! - shell patch → `S4` (ccx expands it into `C3D8I`), `*SHELL SECTION` with the thickness; the
 //!   nodes keep flapmodal's counter-clockwise order, so the normals of a patch agree;
+//! - 3-node shell → `S6` (expanded into `C3D15` wedges) with a midside node at the middle of
+//!   each straight edge, shared by the triangles on that edge (and with a `B32R` beam lying on
+//!   it): ccx 2.20's `S3` (one layer of `C3D6` wedges) is far too stiff in bending to compare
+//!   with. In a mesh with triangles the 4-node shells become `S8R` (`C3D20R`) with midside
+//!   nodes on their straight edges, so that the quadratic elements share the nodes of common
+//!   edges (an `S4` beside an `S6` would leave the midside node hanging);
 //! - material → `*MATERIAL` with `*ELASTIC` (E, ν) and `*DENSITY`;
 //! - point mass → a `MASS` element with `*MASS`; translational spring `½ k (n·(u₂ − u₁))²` →
 //!   `SPRING2` (two points) or `SPRING1` (to ground) on DOF 1 of an `*ORIENTATION` whose first
@@ -467,6 +473,51 @@ pub fn write_inp_step(
             )));
         }
     }
+    // S6 midside nodes: one per triangle edge, shared by the triangles on it and with a B32R
+    // beam lying on that edge; on the straight edge's midpoint.
+    let mut edge_midside: BTreeMap<[usize; 2], usize> = BTreeMap::new();
+    for (b, mid) in mesh.beams.iter().zip(&beam_midside) {
+        if let Some(m) = mid {
+            let [a, c] = b.nodes;
+            edge_midside.insert([a.min(c), a.max(c)], *m);
+        }
+    }
+    let mut triangle_midside: Vec<[usize; 3]> = Vec::with_capacity(mesh.triangles.len());
+    for (e, t) in mesh.triangles.iter().enumerate() {
+        if t.patch >= design.shells.len() || t.nodes.iter().any(|&n| n >= n_mesh) {
+            return Err(mesh_error(format!(
+                "triangle element {e} refers to a missing patch or node"
+            )));
+        }
+        let mut mid = [0usize; 3];
+        for (k, m) in mid.iter_mut().enumerate() {
+            let (a, b) = (t.nodes[k], t.nodes[(k + 1) % 3]);
+            *m = *edge_midside.entry([a.min(b), a.max(b)]).or_insert_with(|| {
+                nodes.push((mesh.nodes[a] + mesh.nodes[b]) / 2.0);
+                nodes.len() - 1
+            });
+        }
+        triangle_midside.push(mid);
+    }
+    // With triangles in the mesh the quads become S8R (midside nodes on their straight edges,
+    // shared with the S6 on a common edge), so the quadratic elements conform: an S4 next to
+    // an S6 would leave the S6's midside node hanging on the S4's edge (measured +39 % on
+    // FV16's first mode with the hanging nodes tied by equations).
+    let quad_midside: Vec<Option<[usize; 4]>> = mesh
+        .shells
+        .iter()
+        .map(|q| {
+            (!mesh.triangles.is_empty()).then(|| {
+                std::array::from_fn(|k| {
+                    let (a, b) = (q.nodes[k], q.nodes[(k + 1) % 4]);
+                    *edge_midside.entry([a.min(b), a.max(b)]).or_insert_with(|| {
+                        nodes.push((mesh.nodes[a] + mesh.nodes[b]) / 2.0);
+                        nodes.len() - 1
+                    })
+                })
+            })
+        })
+        .collect();
     let n_structure = nodes.len();
     // Nodes with rotational DOFs in ccx: those of beams and shells.
     let mut structural = vec![false; n_structure];
@@ -478,8 +529,13 @@ pub fn write_inp_step(
             structural[*m] = true;
         }
     }
-    for s in &mesh.shells {
-        for &n in &s.nodes {
+    for (s, mid) in mesh.shells.iter().zip(&quad_midside) {
+        for &n in s.nodes.iter().chain(mid.iter().flatten()) {
+            structural[n] = true;
+        }
+    }
+    for (t, mid) in mesh.triangles.iter().zip(&triangle_midside) {
+        for &n in t.nodes.iter().chain(mid) {
             structural[n] = true;
         }
     }
@@ -749,6 +805,7 @@ pub fn write_inp_step(
     }
     let mut twin_beams = BTreeSet::new();
     let mut twin_shells = BTreeSet::new();
+    let mut twin_triangles = BTreeSet::new();
     let mut covered = BTreeSet::new();
     for &k in &knots {
         if covered.contains(&k) {
@@ -757,9 +814,18 @@ pub fn write_inp_step(
         if let Some(e) = mesh.beams.iter().position(|b| b.nodes.contains(&k)) {
             twin_beams.insert(e);
             covered.extend(mesh.beams[e].nodes);
-        } else if let Some(e) = mesh.shells.iter().position(|s| s.nodes.contains(&k)) {
+        } else if let Some(e) = (0..mesh.shells.len()).find(|&e| {
+            mesh.shells[e].nodes.contains(&k) || quad_midside[e].is_some_and(|m| m.contains(&k))
+        }) {
             twin_shells.insert(e);
             covered.extend(mesh.shells[e].nodes);
+            covered.extend(quad_midside[e].iter().flatten());
+        } else if let Some(e) = (0..mesh.triangles.len())
+            .find(|&e| mesh.triangles[e].nodes.contains(&k) || triangle_midside[e].contains(&k))
+        {
+            twin_triangles.insert(e);
+            covered.extend(mesh.triangles[e].nodes);
+            covered.extend(triangle_midside[e]);
         } else if let Some(m) = beam_midside.iter().position(|m| *m == Some(k)) {
             twin_beams.insert(m);
         }
@@ -779,6 +845,9 @@ pub fn write_inp_step(
     }
     for &e in &twin_shells {
         halved_materials.insert(design.shells[mesh.shells[e].patch].material.as_str());
+    }
+    for &e in &twin_triangles {
+        halved_materials.insert(design.shells[mesh.triangles[e].patch].material.as_str());
     }
     let mut material_names = BTreeMap::new();
     for (k, name) in design
@@ -843,7 +912,7 @@ pub fn write_inp_step(
     }
     let _ = writeln!(
         w,
-        "** model: {n_mesh} mesh nodes, {} midside nodes of B32R beams, {} helper nodes",
+        "** model: {n_mesh} mesh nodes, {} midside nodes of B32R beams and S6 shells, {} helper nodes",
         n_structure - n_mesh,
         helpers.len()
     );
@@ -855,6 +924,27 @@ pub fn write_inp_step(
         mesh.shells.len(),
         design.shells.len()
     );
+    if !mesh.triangles.is_empty() {
+        let _ = writeln!(
+            w,
+            "**   {} 3-node shells as S6 (ELSET TRI_i) with midside nodes on their straight edges: ccx 2.20's",
+            mesh.triangles.len()
+        );
+        let _ = writeln!(
+            w,
+            "**   S3 (one layer of C3D6 wedges) is far too stiff in bending to compare with; S6 (C3D15) is not"
+        );
+    }
+    if !mesh.triangles.is_empty() && !mesh.shells.is_empty() {
+        let _ = writeln!(
+            w,
+            "**   with triangles in the mesh the 4-node shells are S8R (ELSET SHELL_i) with midside nodes on"
+        );
+        let _ = writeln!(
+            w,
+            "**   their straight edges, so that S6 and S8R share the nodes of common edges"
+        );
+    }
     let _ = writeln!(
         w,
         "**   {} point masses, {} springs, {} joints, {} rigid links, {} supports (NSET SUPPORT_i)",
@@ -870,7 +960,7 @@ pub fn write_inp_step(
     );
     let _ = writeln!(
         w,
-        "**   circle, tube -> B32R, SECTION=CIRC, PIPE; shell -> S4; point mass -> MASS;"
+        "**   circle, tube -> B32R, SECTION=CIRC, PIPE; shell -> S4, S6; point mass -> MASS;"
     );
     let _ = writeln!(
         w,
@@ -1037,17 +1127,34 @@ pub fn write_inp_step(
             if list.is_empty() {
                 return;
             }
-            let _ = writeln!(w, "*ELEMENT, TYPE=S4, ELSET={name}");
+            let quadratic = !mesh.triangles.is_empty();
+            let kind = if quadratic { "S8R" } else { "S4" };
+            let _ = writeln!(w, "*ELEMENT, TYPE={kind}, ELSET={name}");
             for &e in list {
                 let n = mesh.shells[e].nodes;
-                let _ = writeln!(
-                    w,
-                    "{next_element}, {}, {}, {}, {}",
-                    n[0] + 1,
-                    n[1] + 1,
-                    n[2] + 1,
-                    n[3] + 1
-                );
+                let _ = match quad_midside[e] {
+                    // S8R: the corners, then the midsides of edges 1–2, 2–3, 3–4, 4–1.
+                    Some(m) => writeln!(
+                        w,
+                        "{next_element}, {}, {}, {}, {}, {}, {}, {}, {}",
+                        n[0] + 1,
+                        n[1] + 1,
+                        n[2] + 1,
+                        n[3] + 1,
+                        m[0] + 1,
+                        m[1] + 1,
+                        m[2] + 1,
+                        m[3] + 1
+                    ),
+                    None => writeln!(
+                        w,
+                        "{next_element}, {}, {}, {}, {}",
+                        n[0] + 1,
+                        n[1] + 1,
+                        n[2] + 1,
+                        n[3] + 1
+                    ),
+                };
                 next_element += 1;
             }
             shell_sets.push((name, pi, half, offset));
@@ -1055,6 +1162,49 @@ pub fn write_inp_step(
         block(format!("SHELL_{pi}"), &regular, false, false, w);
         block(format!("SHELL_{pi}_KNOT"), &doubled, true, false, w);
         block(format!("SHELL_{pi}_KNOT_TWIN"), &doubled, true, true, w);
+    }
+    let mut patch_triangles: Vec<Vec<usize>> = vec![Vec::new(); design.shells.len()];
+    for (e, t) in mesh.triangles.iter().enumerate() {
+        patch_triangles[t.patch].push(e);
+    }
+    for (pi, elements) in patch_triangles.iter().enumerate() {
+        if elements.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            w,
+            "** shell patch shells[{pi}], 3-node shells: thickness {} m, material {:?}",
+            num(design.shells[pi].thickness),
+            design.shells[pi].material
+        );
+        let (doubled, regular): (Vec<usize>, Vec<usize>) =
+            elements.iter().partition(|e| twin_triangles.contains(e));
+        let mut block = |name: String, list: &[usize], half: bool, offset: bool, w: &mut String| {
+            if list.is_empty() {
+                return;
+            }
+            let _ = writeln!(w, "*ELEMENT, TYPE=S6, ELSET={name}");
+            for &e in list {
+                // S6: the corners, then the midsides of edges 1–2, 2–3, 3–1.
+                let n = mesh.triangles[e].nodes;
+                let m = triangle_midside[e];
+                let _ = writeln!(
+                    w,
+                    "{next_element}, {}, {}, {}, {}, {}, {}",
+                    n[0] + 1,
+                    n[1] + 1,
+                    n[2] + 1,
+                    m[0] + 1,
+                    m[1] + 1,
+                    m[2] + 1
+                );
+                next_element += 1;
+            }
+            shell_sets.push((name, pi, half, offset));
+        };
+        block(format!("TRI_{pi}"), &regular, false, false, w);
+        block(format!("TRI_{pi}_KNOT"), &doubled, true, false, w);
+        block(format!("TRI_{pi}_KNOT_TWIN"), &doubled, true, true, w);
     }
     for &(i, pm) in &masses {
         let node = point_node(mesh, pm.point, file, &format!("point_masses[{i}].point"))?;

@@ -14,7 +14,7 @@
 //!   written: between neighbouring elements of a line they cancel, and at a line's ends they
 //!   are the O(h²) difference between the two elements' consistent loads;
 //! - pressure → `*DLOAD`, `P` on each patch's element sets (the knot twin excluded, so the
-//!   load is applied once) with the same value: on an `S4` ccx's positive `P` pushes along the
+//!   load is applied once) with the same value: on an `S4` or `S6` ccx's positive `P` pushes along the
 //!   element normal of its node order, which the deck keeps from flapmodal (checked: the same
 //!   deflection, sign included, in `tests/statics.rs`; for solid faces ccx's sign is the
 //!   opposite, pushing into the face).
