@@ -957,3 +957,98 @@ fn ccx_s6_export_of_a_triangle_plate_agrees_with_flapmodal() {
         "{largest_difference:?}"
     );
 }
+
+// ───────────────────────────── mesh, input and prestress ─────────────────────────────
+
+#[test]
+fn triangle_patches_split_cells_along_the_documented_diagonals() {
+    let mesh_of = |alternating: bool| {
+        let (mut b, c) = common::square_plate("pattern", 1.0, 0.01, 1);
+        b.v["shells"] = json!([]);
+        triangle_shell(&mut b, c, 0.01, "steel", [2, 2], alternating);
+        b.support_all(&["ux", "uy", "uz", "rx", "ry", "rz"]);
+        let d = b.design().unwrap();
+        flapmodal::mesh::Mesh::generate(&d, "pattern.json").unwrap()
+    };
+    let node_at = |mesh: &flapmodal::mesh::Mesh, x: f64, y: f64| {
+        mesh.nodes
+            .iter()
+            .position(|p| (p.x - x).abs() < 1e-12 && (p.y - y).abs() < 1e-12)
+            .unwrap()
+    };
+    for alternating in [false, true] {
+        let mesh = mesh_of(alternating);
+        assert!(mesh.shells.is_empty());
+        assert_eq!(mesh.triangles.len(), 8);
+        assert_eq!(mesh.shell_element_count(), 8);
+        let m = steel();
+        for t in &mesh.triangles {
+            // Counter-clockwise about the patch normal +z, like the quads.
+            let el = TriangleShellElement::new(t.nodes.map(|i| mesh.nodes[i]), 0.01, &m);
+            assert!(el.normal().unwrap().z > 0.999_999);
+            assert!((el.area() - 0.125).abs() < 1e-12);
+        }
+        // Cell (0, 0) is split along a–c (its corner (0, 0) to (½, ½)); cell (1, 0) along
+        // a–c too with uniform diagonals, along b–d (from (1, 0) to (½, ½)) when alternating.
+        let has_edge = |a: usize, b: usize| {
+            mesh.triangles
+                .iter()
+                .any(|t| t.nodes.contains(&a) && t.nodes.contains(&b))
+        };
+        let centre = node_at(&mesh, 0.5, 0.5);
+        assert!(has_edge(node_at(&mesh, 0.0, 0.0), centre));
+        assert_eq!(has_edge(node_at(&mesh, 1.0, 0.0), centre), alternating);
+        assert_eq!(
+            has_edge(node_at(&mesh, 0.5, 0.0), node_at(&mesh, 1.0, 0.5)),
+            !alternating
+        );
+    }
+}
+
+#[test]
+fn diagonals_without_triangles_is_an_input_error() {
+    let (mut b, _) = common::square_plate("bad-diagonals", 1.0, 0.01, 2);
+    b.v["shells"][0]["diagonals"] = json!("alternating");
+    let e = b.design().unwrap_err().to_string();
+    assert!(
+        e.contains("bad-diagonals.json") && e.contains("shells[0].diagonals"),
+        "{e}"
+    );
+    b.v["shells"][0]["diagonals"] = json!("crossed");
+    b.v["shells"][0]["triangles"] = json!(true);
+    let e = b.design().unwrap_err().to_string();
+    assert!(e.contains("bad-diagonals.json"), "{e}");
+}
+
+#[test]
+fn simply_supported_triangle_plate_buckles_at_the_classical_load() {
+    // N_cr = 4π²D/b² for the square under uniaxial compression (Timoshenko & Gere, *Theory of
+    // Elastic Stability*, §9.2; docs/references.md "Plate buckling"), as the quad test in
+    // tests/buckling.rs; here through the triangle's geometric stiffness.
+    use flapmodal::buckling::{buckle, BucklingOptions};
+    let (a, h, n) = (1.0, 0.01, 1000.0);
+    let lambda =
+        4.0 * PI * PI * flexural_rigidity(common::STEEL_E, common::STEEL_NU, h) / (a * a * n);
+    let mut errors = Vec::new();
+    for cells in [8, 16] {
+        let (mut b, c) = common::square_plate("ss-buckling", a, h, 1);
+        b.v["shells"] = json!([]);
+        triangle_shell(&mut b, c, h, "steel", [cells, cells], true);
+        for k in 0..4 {
+            b.support_line(c[k], c[(k + 1) % 4], &["uz"]);
+        }
+        b.support_all(&PLATE_BENDING_ONLY);
+        b.v["prestress"] = json!({"shells": [{"shell": 0, "tension": [-n, 0.0, 0.0]}]});
+        let d = b.design().unwrap();
+        let r = buckle(&d, "plate.json", &BucklingOptions { modes: Some(1) })
+            .unwrap()
+            .result;
+        eprintln!(
+            "triangles {cells}²: λ₁ = {:.6} vs {lambda:.6}",
+            r.load_factors[0]
+        );
+        errors.push(rel(r.load_factors[0], lambda));
+    }
+    // Converging, within 2 % at 16 × 16 cells (512 triangles).
+    assert!(errors[1] < errors[0] && errors[1] < 0.02, "{errors:?}");
+}

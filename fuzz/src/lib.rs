@@ -139,7 +139,8 @@ pub fn check_result(r: &ModalResult) {
 pub fn element_count(d: &Design) -> usize {
     let beams = d.beams.iter().fold(0usize, |a, b| a.saturating_add(b.elements));
     d.shells.iter().fold(beams, |a, s| {
-        a.saturating_add(s.elements[0].saturating_mul(s.elements[1]))
+        let per_cell = if s.triangles { 2 } else { 1 };
+        a.saturating_add(s.elements[0].saturating_mul(s.elements[1]).saturating_mul(per_cell))
     })
 }
 
@@ -448,12 +449,20 @@ impl SmallModel {
             .iter()
             .take(2)
             .map(|&(c, t, m, d)| {
-                json!({
+                let mut patch = json!({
                     "points": c.map(|i| index(i, np)),
                     "thickness": pick(LENGTHS, t),
                     "material": format!("m{}", m as usize % nm),
                     "elements": d.map(|x| (x % 3) as usize + 1),
-                })
+                });
+                // The material byte's high bits: 3-node shells, alternating diagonals.
+                if m & 0x80 != 0 {
+                    patch["triangles"] = json!(true);
+                    if m & 0x40 != 0 {
+                        patch["diagonals"] = json!("alternating");
+                    }
+                }
+                patch
             })
             .collect();
         let point_masses: Vec<Value> = self
