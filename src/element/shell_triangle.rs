@@ -106,6 +106,11 @@ struct PlaneGeometry {
     grad: [Vector2<f64>; 3],
 }
 
+/// `value > threshold`, false for NaN (so that `!exceeds` rejects NaN too).
+fn exceeds(value: f64, threshold: f64) -> bool {
+    value > threshold
+}
+
 fn check_positive(name: &'static str, value: f64) -> Result<(), ElementError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
@@ -188,12 +193,12 @@ impl<'a> TriangleShellElement<'a> {
         }
         let lengths = self.edge_lengths();
         let mean = lengths.iter().sum::<f64>() / 3.0;
-        if !(mean > 0.0) || lengths.iter().any(|&l| l <= DEGENERACY_TOLERANCE * mean) {
+        if !exceeds(mean, 0.0) || lengths.iter().any(|&l| l <= DEGENERACY_TOLERANCE * mean) {
             return Err(ElementError::Degenerate("coincident nodes".into()));
         }
         let a = self.x[1] - self.x[0];
         let n = a.cross(&(self.x[2] - self.x[0]));
-        if !(n.norm() > DEGENERACY_TOLERANCE * mean * mean) {
+        if !exceeds(n.norm(), DEGENERACY_TOLERANCE * mean * mean) {
             return Err(ElementError::Degenerate(format!(
                 "collinear nodes: zero-area triangle (area {:e} m², mean edge {mean:e} m)",
                 0.5 * n.norm()
