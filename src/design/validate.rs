@@ -354,7 +354,7 @@ impl Design {
             if count > MAX_ELEMENTS {
                 return Err(c.err(
                     format!("{path}.elements"),
-                    format!("{n} × {m} divisions make {count} elements, more than the limit of {MAX_ELEMENTS}"),
+                    format!("{n} × {m} divisions make {count} elements, which exceeds the limit of {MAX_ELEMENTS}"),
                 ));
             }
             check_patch_geometry(&c, &path, &corners, s.points, tol)?;
