@@ -113,6 +113,12 @@ pub fn check_result(r: &ModalResult) {
             "mode {}: non-finite value in {numbers:?}",
             m.mode
         );
+        let kinetic: f64 = m.kinetic_energy_fraction.values().sum();
+        assert!(
+            m.kinetic_energy_fraction.is_empty() || (kinetic - 1.0).abs() < 1e-9,
+            "mode {}: kinetic energy shares sum to {kinetic}",
+            m.mode
+        );
         if let Some(z) = m.damping_ratio {
             assert!(z.is_finite(), "mode {}: damping ratio {z}", m.mode);
         }
@@ -345,6 +351,8 @@ pub struct SmallModel {
     /// Dashpots (like springs), a loss factor on the first material, a joint damper.
     dampers: Vec<(u8, u8, bool, u8, u8, bool)>,
     loss_factor: Option<(u8, u8)>,
+    /// Component modal damping: (body part, constant ratio or bands, band edge).
+    component_modes: Option<(u8, u8, u8)>,
     modes: u8,
     /// One number of the design replaced by an arbitrary finite value.
     wild: Option<(u16, u64)>,
@@ -590,6 +598,23 @@ impl SmallModel {
             if let Some(j) = design["joints"].get_mut(0) {
                 j["revolute"]["damping"] = json!(pick(&[1e-4, 1.0, 1e2], joint));
             }
+        }
+        if let Some((part, kind, edge)) = self.component_modes {
+            let part = pick(&["beams", "shells", "springs"], part);
+            let entry = if kind % 2 == 0 {
+                json!({"part": part, "ratio": pick(&[0.0, 0.01, 1.0, 10.0], kind / 2)})
+            } else {
+                // The ADAMS default bands, the edges varied (at times not ascending: refused).
+                let low = pick(&[100.0, 1.0, 1e4, 0.5], edge);
+                let high = pick(&[1000.0, 50.0, 1e6, 100.0], edge / 4);
+                json!({"parts": [part], "bands": [{"below_hz": low, "ratio": 0.01},
+                                                  {"below_hz": high, "ratio": 0.1},
+                                                  {"ratio": 1.0}]})
+            };
+            if !design["damping"].is_object() {
+                design["damping"] = json!({});
+            }
+            design["damping"]["component_modes"] = json!([entry]);
         }
         if let Some((which, bits)) = self.wild {
             let mut numbers = Vec::new();

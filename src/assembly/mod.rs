@@ -6,6 +6,7 @@
 //! translational mass and optional rotary inertia; springs add `k n nᵀ` blocks on translations or rotations. Supports, joints and rigid links are then
 //! eliminated exactly ([`constraints`]) to give the reduced `Tᵀ K T`, `Tᵀ M T`.
 
+pub mod component_modes;
 pub mod constraints;
 pub mod damping;
 pub mod geometric;

@@ -178,6 +178,15 @@ pub fn modes_csv(result: &ModalResult) -> String {
         s.push(',');
         s.push_str(&csv_field(&format!("strain_energy_fraction:{part}")));
     }
+    let mass_parts: std::collections::BTreeSet<&str> = result
+        .modes
+        .iter()
+        .flat_map(|m| m.kinetic_energy_fraction.keys().map(String::as_str))
+        .collect();
+    for part in &mass_parts {
+        s.push(',');
+        s.push_str(&csv_field(&format!("kinetic_energy_fraction:{part}")));
+    }
     s.push('\n');
     let opt = |v: Option<f64>| v.map(csv_number).unwrap_or_default();
     for m in &result.modes {
@@ -219,6 +228,14 @@ pub fn modes_csv(result: &ModalResult) -> String {
         );
         for part in &parts {
             match m.strain_energy_fraction.get(*part) {
+                Some(share) => {
+                    let _ = write!(s, ",{}", csv_number(*share));
+                }
+                None => s.push(','),
+            }
+        }
+        for part in &mass_parts {
+            match m.kinetic_energy_fraction.get(*part) {
                 Some(share) => {
                     let _ = write!(s, ",{}", csv_number(*share));
                 }
