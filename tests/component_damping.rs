@@ -285,3 +285,54 @@ fn component_modes_are_a_non_proportional_source() {
     .expect_err("refused");
     assert!(e.to_string().contains("damping.component_modes[0]"), "{e}");
 }
+
+/// The shipped ADAMS-like damped actuators (cases/README.md, "ADAMS-like damped cases") are
+/// the shipped baseline and optimized designs with the Rayleigh damping replaced by component
+/// modal damping on the wing (spar, battens and membrane as one body) and on each link, with
+/// ADAMS's default bands (docs/references.md, "Damping beyond Rayleigh": 1 % below 100 Hz, 10 %
+/// below 1 kHz, 100 % above), and spring steel's loss factor 4e-4 on the compliant segment
+/// (ibid., the middle of 2e-4 – 6e-4); nothing else changed. Their complex damping ratios agree
+/// with the modal estimate φᵀCφ/(2ω) on the undamped modes (Johnson & Kienholz 1982) to 1 % for
+/// modes 1–3, the light-damping limit in which the estimate is accurate, and the complex roots
+/// of the projection meet the real modes' backward-error standard in the full model.
+#[test]
+fn shipped_adams_damped_actuators() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let read = |name: &str| -> Value {
+        serde_json::from_str(&std::fs::read_to_string(format!("{root}/cases/{name}.json")).unwrap())
+            .unwrap()
+    };
+    let bands = json!([{"below_hz": 100.0, "ratio": 0.01}, {"below_hz": 1000.0, "ratio": 0.1},
+                       {"ratio": 1.0}]);
+    let mut first_ratio = Vec::new();
+    for name in ["baseline", "optimized"] {
+        let damped = read(&format!("{name}-adams"));
+        let mut plain = read(name);
+        plain["name"] = json!(format!("{name}-adams"));
+        plain["damping"] = json!({"component_modes": [
+            {"parts": ["wing spar", "battens", "wing membrane"], "bands": bands},
+            {"part": "crank", "bands": bands},
+            {"part": "coupler", "bands": bands},
+            {"part": "rocker", "bands": bands}
+        ]});
+        plain["actuator"]["compliant_segment"]["loss_factor"] = json!(0.0004);
+        assert_eq!(damped, plain, "cases/{name}-adams.json");
+
+        let file = format!("cases/{name}-adams.json");
+        let design = Design::load(std::path::Path::new(&format!("{root}/{file}"))).unwrap();
+        let a = modal::analyze_design(&design, &file, &Default::default()).unwrap();
+        assert!(a.result.warnings.is_empty(), "{:?}", a.result.warnings);
+        for m in a.result.modes.iter().take(3) {
+            let (zeta, mse) = (m.damping_ratio.unwrap(), m.mse_damping_ratio.unwrap());
+            println!("{name} mode {}: ζ {zeta:.6e}, modal estimate {mse:.6e}", m.mode);
+            assert!((zeta - mse).abs() < 0.01 * mse, "mode {}", m.mode);
+            assert!(m.complex_residual.unwrap() < 1e-10, "{:?}", m.complex_residual);
+        }
+        first_ratio.push(a.result.modes[0].damping_ratio.unwrap());
+    }
+    println!(
+        "flapping mode ζ: {:.4} % → {:.4} %",
+        100.0 * first_ratio[0],
+        100.0 * first_ratio[1]
+    );
+}
