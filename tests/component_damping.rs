@@ -82,7 +82,10 @@ fn one_body_that_is_the_whole_model_gives_every_mode_its_ratio() {
     let a = run(&v, &options(DampingChoice::Auto, ComplexMethod::Full));
     for (i, m) in oscillating(&a).iter().enumerate() {
         let expected = if i < 3 { 0.01 } else { 0.2 };
-        assert!((m.damping_ratio.unwrap() - expected).abs() < 1e-9, "mode {i}");
+        assert!(
+            (m.damping_ratio.unwrap() - expected).abs() < 1e-9,
+            "mode {i}"
+        );
     }
 }
 
@@ -217,8 +220,10 @@ fn bad_component_modes_name_the_key() {
         &["damping.component_modes[0].part", "\"wing\""],
     );
     refused(
-        set(json!({"part": "A", "bands": [{"below_hz": 100.0, "ratio": 0.01},
-                                           {"below_hz": 50.0, "ratio": 0.1}, {"ratio": 1.0}]})),
+        set(
+            json!({"part": "A", "bands": [{"below_hz": 100.0, "ratio": 0.01},
+                                           {"below_hz": 50.0, "ratio": 0.1}, {"ratio": 1.0}]}),
+        ),
         &["damping.component_modes[0].bands[1].below_hz", "ascend"],
     );
     refused(
@@ -235,7 +240,10 @@ fn bad_component_modes_name_the_key() {
     );
     refused(
         set(json!({"part": "A", "bands": [{"ratio": 0.01}, {"ratio": 0.1}]})),
-        &["damping.component_modes[0].bands[0].below_hz", "only the last"],
+        &[
+            "damping.component_modes[0].bands[0].below_hz",
+            "only the last",
+        ],
     );
     refused(
         set(json!({"part": "A", "ratio": 0.01, "bands": [{"ratio": 0.1}]})),
@@ -324,9 +332,16 @@ fn shipped_adams_damped_actuators() {
         assert!(a.result.warnings.is_empty(), "{:?}", a.result.warnings);
         for m in a.result.modes.iter().take(3) {
             let (zeta, mse) = (m.damping_ratio.unwrap(), m.mse_damping_ratio.unwrap());
-            println!("{name} mode {}: ζ {zeta:.6e}, modal estimate {mse:.6e}", m.mode);
+            println!(
+                "{name} mode {}: ζ {zeta:.6e}, modal estimate {mse:.6e}",
+                m.mode
+            );
             assert!((zeta - mse).abs() < 0.01 * mse, "mode {}", m.mode);
-            assert!(m.complex_residual.unwrap() < 1e-10, "{:?}", m.complex_residual);
+            assert!(
+                m.complex_residual.unwrap() < 1e-10,
+                "{:?}",
+                m.complex_residual
+            );
         }
         first_ratio.push(a.result.modes[0].damping_ratio.unwrap());
     }

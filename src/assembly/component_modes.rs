@@ -185,7 +185,10 @@ fn body_matrices(
         }
     };
     for (i, b) in mesh.beams.iter().enumerate() {
-        let part = design.beams[b.line].part.as_deref().unwrap_or(UNNAMED_BEAMS);
+        let part = design.beams[b.line]
+            .part
+            .as_deref()
+            .unwrap_or(UNNAMED_BEAMS);
         if parts.contains(part) {
             let (ke, me) = with_beam_element(design, mesh, i, file, |el| {
                 Ok((el.stiffness()?, el.consistent_mass()?))

@@ -515,7 +515,10 @@ fn projection_basis(
     // Force patterns the retained modes cannot represent.
     let mut forces: Vec<Vec<f64>> = damping.dampers.iter().map(|d| d.pattern.clone()).collect();
     // Damping forces of the retained modes: hysteretic K_ηφᵢ and the bodies' C_pφᵢ.
-    for a in [&damping.k_loss, &damping.c_component].into_iter().flatten() {
+    for a in [&damping.k_loss, &damping.c_component]
+        .into_iter()
+        .flatten()
+    {
         for j in 0..modes {
             if !rigid.contains(&j) {
                 forces.push(sp_mul(a, phi.col_as_slice(j)));
