@@ -53,7 +53,6 @@ pub fn modal_markdown(
         mechanism_table(&mut s, m);
     }
     modal_table(&mut s, result);
-    energy_table(&mut s, result);
 
     let _ = writeln!(s, "## Warnings\n");
     if result.warnings.is_empty() {
@@ -64,6 +63,7 @@ pub fn modal_markdown(
         }
         s.push('\n');
     }
+    energy_table(&mut s, result);
 
     if !figures.is_empty() {
         let _ = writeln!(s, "## Figures\n");
