@@ -104,7 +104,7 @@ impl ComponentModes {
         }
         self.bands
             .iter()
-            .find(|b| b.below_hz.is_none_or(|f| frequency_hz < f))
+            .find(|b| b.below_hz.map_or(true, |f| frequency_hz < f))
             .map_or(0.0, |b| b.ratio)
     }
 
