@@ -31,8 +31,8 @@
 //!
 //! **Damping matrix.** With the mass-normalised body modes `Φ_p` and each mode's ratio
 //! `ζᵢ = ratio` or the ratio of the first band whose `below_hz` exceeds `ωᵢ/2π`,
-//! `C_p = M_p Φ_p diag(2ζᵢωᵢ) Φ_pᵀ M_p` (the modal damping matrix of a body, Craig & Kurdila,
-//! *Fundamentals of Structural Dynamics*, §10.4; `Φ_pᵀ C_p Φ_p = diag(2ζᵢωᵢ)`). The bodies'
+//! `C_p = M_p Φ_p diag(2ζᵢωᵢ) Φ_pᵀ M_p` (the classical damping matrix formed from modal ratios,
+//! Chopra, *Dynamics of Structures*, §11.4; `Φ_pᵀ C_p Φ_p = diag(2ζᵢωᵢ)`). The bodies'
 //! matrices add to the model's viscous damping (with Rayleigh and dashpots), which makes it
 //! non-proportional unless one body is the whole model: the damping ratios come from the
 //! complex modes ([`crate::modal::complex`]).
