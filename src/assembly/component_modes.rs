@@ -44,7 +44,7 @@ use faer::Mat;
 use sprs::{CsMat, TriMat};
 
 use super::scatter::congruence;
-use super::{with_beam_element, with_shell_element, System};
+use super::{with_beam_element, with_shell_element, with_triangle_element, System};
 use crate::design::damping::ComponentModes;
 use crate::design::Design;
 use crate::element::DOFS_PER_NODE;
@@ -208,6 +208,19 @@ fn body_matrices(
             })?;
             add(&mut k, &s.nodes, ke.as_slice(), 24);
             add(&mut m, &s.nodes, me.as_slice(), 24);
+        }
+    }
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        let part = design.shells[t.patch]
+            .part
+            .as_deref()
+            .unwrap_or(UNNAMED_SHELLS);
+        if parts.contains(part) {
+            let (ke, me) = with_triangle_element(design, mesh, i, file, |el| {
+                Ok((el.stiffness()?, el.consistent_mass()?))
+            })?;
+            add(&mut k, &t.nodes, ke.as_slice(), 18);
+            add(&mut m, &t.nodes, me.as_slice(), 18);
         }
     }
     let node = |p: usize| mesh.point_nodes[p].expect("used point");

@@ -101,6 +101,18 @@ pub fn kinetic_energy_by_part(
             })
         })
         .collect();
+    let triangles: Vec<Result<Vec<f64>, Error>> = (0..mesh.triangles.len())
+        .into_par_iter()
+        .map(|i| {
+            with_triangle_element(design, mesh, i, file, |el| {
+                Ok(energies(
+                    &mesh.triangles[i].nodes,
+                    el.consistent_mass()?.as_slice(),
+                    18,
+                ))
+            })
+        })
+        .collect();
     let mut by_part: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); shapes.len()];
     let mut add = |part: &str, e: &[f64]| {
         for (mode, &value) in by_part.iter_mut().zip(e) {
@@ -112,6 +124,10 @@ pub fn kinetic_energy_by_part(
         add(part.unwrap_or(UNNAMED_BEAMS), &e?);
     }
     for (record, e) in mesh.shells.iter().zip(shells) {
+        let part = design.shells[record.patch].part.as_deref();
+        add(part.unwrap_or(UNNAMED_SHELLS), &e?);
+    }
+    for (record, e) in mesh.triangles.iter().zip(triangles) {
         let part = design.shells[record.patch].part.as_deref();
         add(part.unwrap_or(UNNAMED_SHELLS), &e?);
     }
