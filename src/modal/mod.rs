@@ -723,6 +723,18 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// `A x` for a square sprs CSC matrix.
 pub(crate) fn sp_mul(a: &sprs::CsMat<f64>, x: &[f64]) -> Vec<f64> {
     let mut y = vec![0.0; a.rows()];
+    if a.is_csc() {
+        // Column by column over the raw arrays: the order of the generic iterator below,
+        // without its per-entry index bookkeeping.
+        let (indptr, indices, data) = (a.indptr(), a.indices(), a.data());
+        for (j, &xj) in x.iter().enumerate().take(a.cols()) {
+            let range = indptr.outer_inds_sz(j);
+            for (&i, &v) in indices[range.clone()].iter().zip(&data[range]) {
+                y[i] += v * xj;
+            }
+        }
+        return y;
+    }
     for (v, (i, j)) in a.iter() {
         y[i] += v * x[j];
     }
