@@ -3,8 +3,11 @@
 //! Element matrices are formed in parallel (rayon) and scattered in element order into a
 //! node-block sparsity pattern ([`scatter`]), so the assembled matrices do not depend on the
 //! thread count. Both triangles are stored, exact zeros dropped. Point masses add
-//! translational mass and optional rotary inertia; springs add `k n nᵀ` blocks on translations or rotations. Supports, joints and rigid links are then
-//! eliminated exactly ([`constraints`]) to give the reduced `Tᵀ K T`, `Tᵀ M T`.
+//! translational mass and optional rotary inertia; springs add `k n nᵀ` blocks on translations
+//! or rotations. Supports, joints and rigid links are then eliminated exactly ([`constraints`])
+//! to give the reduced `Tᵀ K T`, `Tᵀ M T`. A static analysis without gravity needs no mass
+//! matrix: [`assemble_stiffness`] forms K alone and sums the total mass from the element
+//! masses.
 
 pub mod constraints;
 pub mod damping;
@@ -271,11 +274,16 @@ fn assemble_matrices(
             "every degree of freedom is fixed: there is nothing left to vibrate",
         ));
     }
-    let k = congruence(&k_full, &reduction.t);
-    let m = if with_mass {
-        congruence(&m_full, &reduction.t)
+    let (k, m) = if with_mass {
+        rayon::join(
+            || congruence(&k_full, &reduction.t),
+            || congruence(&m_full, &reduction.t),
+        )
     } else {
-        empty_csc(reduction.reduced_dofs())
+        (
+            congruence(&k_full, &reduction.t),
+            empty_csc(reduction.reduced_dofs()),
+        )
     };
     let system = System {
         k_full,
