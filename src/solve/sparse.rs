@@ -54,18 +54,18 @@ use faer::sparse::SparseColMatRef;
 use faer::{Mat, MatMut, MatRef, Par};
 use lanczos::{BlockLanczos, ShiftInvertOperator, Target};
 use pencil::{sym_matmul, Factor, Pencil, SolveWorkspace};
-use ritz::{
-    assemble_solution, at_rounding_floor, dense_candidates, rayleigh_ritz, select_modes, Candidates,
-};
-pub use sturm::eigenvalues_below;
-use sturm::{judge_sturm, place_fences, sturm_counts, SturmOutcome};
 /// The pencil and its factorizations, shared with the static solver ([`super::linear`]).
 pub(crate) use pencil::{
     sym_matmul as pencil_matmul, Factor as PencilFactor, Pencil as SparsePencil,
     SolveWorkspace as PencilWorkspace,
 };
+use ritz::{
+    assemble_solution, at_rounding_floor, dense_candidates, rayleigh_ritz, select_modes, Candidates,
+};
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
+pub use sturm::eigenvalues_below;
+use sturm::{judge_sturm, place_fences, sturm_counts, SturmOutcome};
 
 pub use lanczos::LanczosStats;
 

@@ -240,8 +240,7 @@ pub fn solve_named(
             let lv = load_vector(design, &loads, &mesh, &system.m_full, file)?;
             let f_red = reduce(&system, &lv.full);
             t_assembled = Some(clock.elapsed().as_secs_f64());
-            if let Ok(StaticSolution::Solved { q, factor_nonzeros }) =
-                solve_system(&system, &f_red)
+            if let Ok(StaticSolution::Solved { q, factor_nonzeros }) = solve_system(&system, &f_red)
             {
                 stiffness_only = Some((system, Some(mass), lv, q, factor_nonzeros));
             }
@@ -259,8 +258,9 @@ pub fn solve_named(
                     (system, None, lv, q, factor_nonzeros)
                 }
                 StaticSolution::Free { motions } => {
-            let full: Vec<Vec<f64>> = motions.iter().map(|q| system.reduction.expand(q)).collect();
-            return Err(Error::invalid(
+                    let full: Vec<Vec<f64>> =
+                        motions.iter().map(|q| system.reduction.expand(q)).collect();
+                    return Err(Error::invalid(
                 file,
                 "supports",
                 format!(

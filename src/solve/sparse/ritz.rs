@@ -25,7 +25,6 @@ pub(super) struct Candidates {
     pub(super) residual: Vec<f64>,
 }
 
-
 /// Every residual above the tolerance is within 4× of its rounding floor
 /// `64 ε ‖|K||φ| + |λ||M||φ|‖ / denominator`: no iteration can improve it.
 pub(super) fn at_rounding_floor(

@@ -49,7 +49,12 @@ pub(super) struct Fences {
 
 /// Fences in the first clear gap above the highest, and below the lowest, selected eigenvalue
 /// of the (ascending) estimates.
-pub(super) fn place_fences(estimates: &[f64], search: &Search, sigma: f64, definite: bool) -> Fences {
+pub(super) fn place_fences(
+    estimates: &[f64],
+    search: &Search,
+    sigma: f64,
+    definite: bool,
+) -> Fences {
     let sel = select_modes(estimates, search.modes, search.user_shift);
     let floor = 1e3 * f64::EPSILON * search.scale;
     let gap_ok = |a: f64, b: f64| clear_gap(a, b, search.scale);
@@ -113,7 +118,11 @@ pub(super) enum SturmOutcome {
     Failed,
 }
 
-pub(super) fn judge_sturm(lambda: &[f64], fences: &Fences, counts: Option<(usize, usize)>) -> SturmOutcome {
+pub(super) fn judge_sturm(
+    lambda: &[f64],
+    fences: &Fences,
+    counts: Option<(usize, usize)>,
+) -> SturmOutcome {
     let Some((lower, upper)) = counts else {
         return SturmOutcome::Failed;
     };
