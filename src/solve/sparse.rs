@@ -41,6 +41,11 @@
 //!    iteration: [`SparseSolverSettings::overlap_sturm`]). A count above it (a skipped mode)
 //!    repeats the solve with a larger block; a cluster running past the converged pairs
 //!    converges more pairs first.
+//!
+//! Here: the driver (settings, shift, restarts, the acceptance loop). Submodules: [`pencil`]
+//! (union pattern, symbolic analysis, factorizations, products), [`lanczos`] (step 3), [`ritz`]
+//! (steps 4–5 and the dense reduction of tiny models), [`sturm`] (step 6), [`kronecker`]
+//! (pencils with a closed-form spectrum for tests and benchmarks).
 
 pub mod kronecker;
 mod lanczos;

@@ -261,13 +261,13 @@ pub fn solve_named(
                     let full: Vec<Vec<f64>> =
                         motions.iter().map(|q| system.reduction.expand(q)).collect();
                     return Err(Error::invalid(
-                file,
-                "supports",
-                format!(
-                    "the structure is not held against every rigid motion: {}; a static load would move it without limit. Add supports (or springs) that hold it",
-                    freedom::describe_free_motions(&mesh, &full)
-                ),
-            ));
+                        file,
+                        "supports",
+                        format!(
+                            "the structure is not held against every rigid motion: {}; a static load would move it without limit. Add supports (or springs) that hold it",
+                            freedom::describe_free_motions(&mesh, &full)
+                        ),
+                    ));
                 }
             }
         }
