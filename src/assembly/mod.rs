@@ -9,6 +9,7 @@
 //! matrix: [`assemble_stiffness`] forms K alone and sums the total mass from the element
 //! masses.
 
+pub mod component_modes;
 pub mod constraints;
 pub mod damping;
 pub mod geometric;
