@@ -37,6 +37,7 @@ pub mod design;
 pub mod element;
 pub mod error;
 pub mod export;
+pub mod harmonic;
 pub mod material;
 pub mod mechanism;
 pub mod memory;

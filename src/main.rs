@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
 use clap::{Parser, Subcommand};
 
 use flapmodal::commands::{
-    self, analyze, buckle, compare, export, optimize, schema, statics, sweep,
+    self, analyze, buckle, compare, export, frf, optimize, schema, statics, sweep,
 };
 use flapmodal::Error;
 
@@ -87,6 +87,15 @@ enum Command {
         #[command(flatten)]
         options: buckle::BuckleOptions,
         /// Print JSON to stdout instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Harmonic response (frequency response functions) under the design's `harmonic` section,
+    /// by modal superposition or the direct solve; writes DIR/frf-<name>/.
+    Frf {
+        #[command(flatten)]
+        options: frf::FrfCommandOptions,
+        /// Print JSON to stdout instead of the report text.
         #[arg(long)]
         json: bool,
     },
@@ -169,6 +178,11 @@ fn run(command: Command) -> Result<(), Error> {
             let run = buckle::buckle(&options)?;
             warn_all(run.warnings());
             print(&if json { run.json() } else { run.table() });
+        }
+        Command::Frf { options, json } => {
+            let run = frf::frf(&options)?;
+            warn_all(run.warnings());
+            print(&if json { run.json() } else { run.text() });
         }
         Command::Schema(options) => print(&schema::schema(&options)),
     }

@@ -30,6 +30,7 @@
 //! | `optimize --benchmark` | `--out`, only when given | `benchmark.json`, `front.csv` |
 //! | `static` | `DIR/static-<name>/` | `static.json`, `displacements.csv`, `beam_forces.csv`, `static.vtu`, `deformed.png`/`.svg`, `report.md` |
 //! | `buckle` | `DIR/buckle-<name>/` | `buckle.json`, `report.md`, `buckling_mode_<i>.png/svg`, `modes.vtu`, `mode_<i>.vtu`, `modes.pvd` |
+//! | `frf` | `DIR/frf-<name>/` | `frf.json`, `frf.csv`, `bode_magnitude.png`/`.svg`, `bode_phase.png`/`.svg`, `report.md` |
 //! | `export` | the `--inp` file | |
 //!
 //! `<name>` is the design's `name` key. A folder is assembled aside and swapped in whole
@@ -50,6 +51,7 @@ pub mod analyze;
 pub mod buckle;
 pub mod compare;
 pub mod export;
+pub mod frf;
 pub mod optimize;
 pub mod schema;
 pub mod statics;
@@ -195,6 +197,10 @@ mod tests {
         assert_eq!(
             parse::<optimize::OptimizeOptions>(&["--benchmark", "ZDT1"]),
             optimize::OptimizeOptions::benchmark("ZDT1".into())
+        );
+        assert_eq!(
+            parse::<frf::FrfCommandOptions>(&["a.json"]),
+            frf::FrfCommandOptions::new("a.json".into())
         );
         assert_eq!(
             parse::<schema::SchemaOptions>(&[]),
