@@ -351,6 +351,9 @@ pub struct SmallModel {
     pub solver: u8,
     /// Loads: (kind, a, b, magnitude) → gravity, point load, line load (beam or line), pressure.
     loads: Vec<(u8, u8, u8, u8)>,
+    /// Harmonic section: (excitation kind, point a, point b, range, grid) → force/moment at a
+    /// point, base acceleration, base rotation, or none/several (refused); responses at a, b.
+    harmonic: Option<(u8, u8, u8, u8, u8)>,
 }
 
 const MATERIALS: &[(f64, f64, f64)] = &[
@@ -555,6 +558,26 @@ impl SmallModel {
             loads["line_loads"] = json!(line_loads);
             loads["pressures"] = json!(pressures);
             design["loads"] = loads;
+        }
+        if let Some((kind, a, b, range, grid)) = self.harmonic {
+            const RANGES: &[(f64, f64)] = &[(1.0, 200.0), (0.1, 1e4), (50.0, 50.0), (0.0, 10.0), (1.0, 1e7)];
+            let (from, to) = pick(RANGES, range);
+            let dir = pick(AXES, a ^ b);
+            let excitation = match kind % 6 {
+                0 => json!({"point": index(a, np), "force": dir}),
+                1 => json!({"point": index(a, np), "moment": dir}),
+                2 => json!({"base_acceleration": dir}),
+                3 => json!({"base_rotation": {"point": index(b, np), "axis": dir, "amplitude_rad_s2": 1.0}}),
+                4 => json!({}),
+                _ => json!({"point": index(a, np), "force": dir, "base_acceleration": dir}),
+            };
+            let dofs = ["ux", "uy", "uz", "rx", "ry", "rz"];
+            design["harmonic"] = json!({
+                "from_hz": from, "to_hz": to, "points": pick(&[2usize, 3, 40, 1, 0], grid),
+                "excitation": excitation,
+                "responses": [{"point": index(a, np), "dof": dofs[usize::from(b) % 6]},
+                              {"point": index(b, np), "dof": dofs[usize::from(a) % 6]}]
+            });
         }
         if let Some((ratios, a, b)) = self.damping {
             design["damping"] = if ratios {

@@ -361,13 +361,21 @@ pub(crate) fn validate(design: &Design, file: &str) -> Result<(), Error> {
         }
     }
     if let Some(r) = &e.base_rotation {
-        point_index(design, file, "harmonic.excitation.base_rotation.point", r.point)?;
+        point_index(
+            design,
+            file,
+            "harmonic.excitation.base_rotation.point",
+            r.point,
+        )?;
         let n = nalgebra::Vector3::from(r.axis);
         if !n.iter().all(|c| c.is_finite()) || n.norm() == 0.0 {
             return Err(err(
                 file,
                 "harmonic.excitation.base_rotation.axis",
-                format!("must be a non-zero finite direction vector, found {:?}", r.axis),
+                format!(
+                    "must be a non-zero finite direction vector, found {:?}",
+                    r.axis
+                ),
             ));
         }
         let a = r.amplitude_rad_s2;
@@ -416,7 +424,12 @@ pub(crate) fn validate(design: &Design, file: &str) -> Result<(), Error> {
         ));
     }
     for (i, r) in h.responses.iter().enumerate() {
-        point_index(design, file, &format!("harmonic.responses[{i}].point"), r.point)?;
+        point_index(
+            design,
+            file,
+            &format!("harmonic.responses[{i}].point"),
+            r.point,
+        )?;
         if let Some(k) = h.responses[..i].iter().position(|q| q == r) {
             return Err(err(
                 file,

@@ -72,18 +72,15 @@ pub(super) fn solve(
             Source::Damper => c64::new(0.0, w),
             Source::Loss => c64::new(0.0, 1.0),
         };
-        let values: Vec<c64> = entries
-            .iter()
-            .map(|&(s, v)| coefficient(s) * v)
-            .collect();
+        let values: Vec<c64> = entries.iter().map(|&(s, v)| coefficient(s) * v).collect();
         let a = SparseColMat::<usize, c64>::new_from_argsort(symbolic.clone(), &argsort, &values)
             .map_err(|e| {
-                Error::invalid(
-                    file,
-                    "harmonic",
-                    format!("out of memory forming the dynamic stiffness: {e:?}"),
-                )
-            })?;
+            Error::invalid(
+                file,
+                "harmonic",
+                format!("out of memory forming the dynamic stiffness: {e:?}"),
+            )
+        })?;
         let lu = Lu::try_new_with_symbolic(symbolic_lu.clone(), a.as_ref()).map_err(|e| {
             Error::invalid(
                 file,

@@ -579,7 +579,11 @@ fn analyze_on(
         Method::Modal => modal::solve(&model, &modes, &frequencies, file)?,
         Method::Direct => direct::solve(&model, &frequencies, file)?,
     };
-    if values.iter().flatten().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+    if values
+        .iter()
+        .flatten()
+        .any(|z| !(z.re.is_finite() && z.im.is_finite()))
+    {
         return Err(Error::invalid(
             file,
             "harmonic",

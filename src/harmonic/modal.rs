@@ -61,9 +61,9 @@ pub(super) fn solve(
         0.0
     };
     let pencil = SparsePencil::new(kf, mf, Par::Seq).map_err(&err)?;
-    let factor = pencil.factor_llt(sigma).ok_or_else(|| {
-        err(crate::solve::SolveError::NotPositiveDefinite { shift: sigma })
-    })?;
+    let factor = pencil
+        .factor_llt(sigma)
+        .ok_or_else(|| err(crate::solve::SolveError::NotPositiveDefinite { shift: sigma }))?;
     let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| model.load[i]);
     pencil.solve_in_place(&factor, rhs.as_mut(), &mut PencilWorkspace::default());
     let mut q_r: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
