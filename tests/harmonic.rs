@@ -358,3 +358,99 @@ fn bad_harmonic_sections_name_the_key() {
         harmonic::analyze_design(&d, "bare.json", &FrfOptions::default()).expect_err("no section");
     assert!(e.to_string().contains("harmonic"), "{e}");
 }
+
+#[test]
+fn ccx_base_acceleration_matches_on_the_exported_deck() {
+    if !ccx::available("ccx_base_acceleration_matches_on_the_exported_deck") {
+        return;
+    }
+    // The shipped cantilever on a shaker table: base acceleration 9.81 m/s² along z, the tip
+    // response relative to the base. ccx gets it as gravity −a (the relative formulation's
+    // inertial load −M r a), so both codes report the relative displacement.
+    let text = std::fs::read_to_string("cases/cantilever-frf.json").expect("case");
+    let mut v: Value = serde_json::from_str(&text).expect("json");
+    v["harmonic"]["excitation"] = json!({"base_acceleration": [0.0, 0.0, 9.81]});
+    let design = Design::from_json_str(&v.to_string(), "shaker.json").expect("design");
+    let mesh = flapmodal::mesh::Mesh::generate(&design, "shaker.json").expect("mesh");
+    let deck = flapmodal::export::calculix::write_inp_step(
+        &design,
+        &mesh,
+        &flapmodal::export::calculix::Step::SteadyState { modes: 12 },
+        "shaker.json",
+    )
+    .expect("deck");
+    assert!(deck.contains("GRAV"));
+    let dat = ccx::run(&deck);
+    let node = mesh.point_nodes[1].expect("node") + 1;
+    let table = ccx::steady_state_displacements(&dat, node);
+    let ccx_peak = table
+        .iter()
+        .map(|(_, re, im)| re[2].hypot(im[2]))
+        .fold(0.0, f64::max);
+    let ours = run(&design, Method::Modal);
+    let our_peak = ours.responses[0]
+        .magnitude
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    // Low-frequency limit, both codes: the static relative deflection under the inertial
+    // load −ρA a, u = −q L⁴/(8EI) with q = ρ A a (Roark, cantilever under uniform load).
+    let q = 7850.0 * 0.02 * 0.01 * 9.81;
+    let static_tip = -q / (8.0 * 210e9 * (0.02 * 0.01f64.powi(3) / 12.0));
+    let (f0, re0, _) = table[0];
+    println!(
+        "ccx vs flapmodal, base acceleration, tip uz: peaks {ccx_peak:.6e} (ccx) vs {our_peak:.6e} m; at {f0} Hz ccx {:.6e}, flapmodal {:.6e}, static closed form {static_tip:.6e} m",
+        re0[2], ours.responses[0].real[0]
+    );
+    // The peak: as for the force case, within 1 % (modal truncation, f₁ shift ~6e-4).
+    assert!((our_peak / ccx_peak - 1.0).abs() < 0.01);
+    // At 1 Hz (f/f₁ = 0.12): the static value amplified by 1/(1 − (f/f₁)²) = 1.0145 and
+    // ~1 % from the higher modes' share; sign negative (the tip lags the base).
+    assert!(re0[2] < 0.0 && ours.responses[0].real[0] < 0.0);
+    assert!((ours.responses[0].real[0] / static_tip - 1.0).abs() < 0.03);
+}
+
+#[test]
+fn frf_command_writes_its_report_folder_and_refuses_bad_input() {
+    let out = tempfile::tempdir().expect("temp dir");
+    let exe = env!("CARGO_BIN_EXE_flapmodal");
+    let run = std::process::Command::new(exe)
+        .args(["frf", "cases/cantilever-frf.json", "--json", "--out"])
+        .arg(out.path())
+        .output()
+        .expect("run");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: Value = serde_json::from_slice(&run.stdout).expect("json");
+    assert_eq!(v["method"], "modal");
+    assert!(v["peaks"].as_array().is_some_and(|p| !p.is_empty()));
+    let dir = out.path().join("frf-cantilever-frf");
+    for f in [
+        "frf.json",
+        "frf.csv",
+        "report.md",
+        "bode_magnitude.png",
+        "bode_magnitude.svg",
+        "bode_phase.png",
+        "bode_phase.svg",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(dir.join("frf.csv")).expect("csv");
+    assert!(csv.starts_with("frequency_hz,p1_uz_magnitude_m,p1_uz_phase_deg"));
+    assert_eq!(
+        csv.lines().count(),
+        1 + v["frequencies_hz"].as_array().expect("array").len()
+    );
+    // A design without a harmonic section: exit 2, naming the key.
+    let bare = std::process::Command::new(exe)
+        .args(["frf", "cases/cantilever-beam.json", "--out"])
+        .arg(out.path())
+        .output()
+        .expect("run");
+    assert_eq!(bare.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bare.stderr).contains("harmonic"));
+}

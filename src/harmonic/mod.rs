@@ -21,6 +21,7 @@
 //!   Structures*, §9.4 and §13.1), damping acting on relative velocities;
 //! - base rotation θ̈ about an axis n through a point p: the same with r the rigid rotation
 //!   field (translation `n × (x − p)`, rotation n on every node), small rotations.
+//!
 //! With base excitation the responses are relative to the moving base (what a shaker-table user
 //! reads from a displacement transducer on the table); the output says so.
 //!
