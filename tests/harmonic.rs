@@ -100,7 +100,7 @@ fn tip_mass_cantilever_matches_the_sdof_frf() {
     );
     assert!(ritz < 1e-2, "{ritz}");
     assert!(plain > ritz && plain < 0.1, "{plain}");
-    // The peak against the SDOF's: |H|max = 1/(c ω_d) at ω = ω_n √(1 − 2ζ²) (Chopra §3.2.5).
+    // The peak against the SDOF's: |H|max = 1/(c ω_d) at ω = ω_n √(1 − 2ζ²) (Chopra §3.2).
     let k = stiffness();
     let wn = (k / m_eff).sqrt();
     let zeta = (ALPHA * m_eff + BETA * k) / (2.0 * (k * m_eff).sqrt());

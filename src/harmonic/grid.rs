@@ -4,7 +4,7 @@
 //!
 //! Around a natural frequency fₙ with (modal) damping ratio ζ the response of an isolated mode is
 //! `H ∝ 1/(1 − r² + 2iζr)`, `r = f/fₙ`, whose half-power band is `fₙ(1 ± ζ)` (Chopra,
-//! *Dynamics of Structures*, §3.2.5). [`BAND_POINTS`] points are added at
+//! *Dynamics of Structures*, §3.2). [`BAND_POINTS`] points are added at
 //! `fₙ(1 + ζ t)`, `t = −4, −3.75, …, 4`: four half-power half-bandwidths either side, a quarter
 //! of one apart. The continuous peak then lies at most ζfₙ/8 from a sample, where the
 //! isolated-mode magnitude `∝ 1/√(δ² + ζ²)` (δ the relative detuning) is `1/√(1 + (1/8)²)` of

@@ -15,10 +15,10 @@
 //! **Excitations** (amplitudes as given in the file, global axes):
 //! - force/moment at a point: `F = Tᵀ f` with f on the point's node;
 //! - base acceleration a: the supports and everything grounded (springs and dampers to ground)
-//!   move as one rigid base, `u_abs = r a_g(t) + u`, r the unit rigid translation of every node
-//!   along a. A rigid translation strains nothing, so the relative motion u (the deformation)
-//!   obeys the equation above with `F = −Tᵀ M r` per unit of `a` (Chopra, *Dynamics of
-//!   Structures*, §9.4 and §13.1), damping acting on relative velocities;
+//!   move as one rigid base, `ü_abs = r e^{iωt} + ü`, r the rigid translation by the amplitude a
+//!   of every node. A rigid translation strains nothing, so the relative motion u (the
+//!   deformation) obeys the equation above with `F = −Tᵀ M r` (Chopra, *Dynamics of
+//!   Structures*, ch. 9 and 13), damping acting on relative velocities;
 //! - base rotation θ̈ about an axis n through a point p: the same with r the rigid rotation
 //!   field (translation `n × (x − p)`, rotation n on every node), small rotations.
 //!
@@ -34,8 +34,8 @@
 //!   damping (dashpots, joint dampers, loss factors) is *projected*: the coupled modal
 //!   equations are solved as a dense complex system at each frequency (exact when every mode
 //!   is kept; a warning names the sources and the check `--method direct`). The modes left out
-//!   respond quasi-statically: the residual static correction (mode acceleration, Craig &
-//!   Kurdila, *Fundamentals of Structural Dynamics*, §14.3; residual flexibility)
+//!   respond quasi-statically: the residual static correction (the mode-acceleration method,
+//!   residual flexibility; Craig & Kurdila)
 //!   `q_r = (K − σM)⁻¹F − Σᵢ φᵢ φᵢᵀF / (ωᵢ² − σ)` with σ = 0 for a supported structure and a
 //!   negative shift below the lowest elastic mode when the model has rigid-body modes (the kept
 //!   rigid modes then carry the rigid motion). Kept modes and the correction together are exact
@@ -49,8 +49,8 @@
 //! response's magnitude.
 //!
 //! References: Chopra, *Dynamics of Structures*, 4th ed., §3.2 (SDOF frequency response),
-//! §12.8, §13.1 (modal superposition, base excitation); Craig & Kurdila, *Fundamentals of
-//! Structural Dynamics*, 2nd ed., §14.3 (mode-acceleration method); docs/references.md.
+//! ch. 12 and 13 (modal superposition, base excitation); Craig & Kurdila, *Fundamentals of
+//! Structural Dynamics*, 2nd ed., mode-acceleration method; docs/references.md.
 
 pub mod grid;
 
