@@ -18,7 +18,7 @@ enum Source {
     Stiffness,
     /// M: `−ω² + iωα`.
     Mass,
-    /// C_d: `iω`.
+    /// C_d (dashpots, joint dampers, component modal damping): `iω`.
     Damper,
     /// K_η: `i`.
     Loss,
@@ -42,6 +42,9 @@ pub(super) fn solve(
     add(&model.system.k, Source::Stiffness);
     add(&model.system.m, Source::Mass);
     if let Some(c) = &model.damping.c_discrete {
+        add(c, Source::Damper);
+    }
+    if let Some(c) = &model.damping.c_component {
         add(c, Source::Damper);
     }
     if let Some(k) = &model.damping.k_loss {

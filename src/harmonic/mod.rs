@@ -6,7 +6,8 @@
 //! mesh, elements, supports, joints, rigid links, springs, `u = T q`):
 //! `M q̈ + C q̇ + (K + iK_η) q = f e^{iωt}`, steady state `q = Q e^{iωt}`:
 //! `(K − ω²M + iωC + iK_η) Q = F`. `C = αM + βK + C_d` is the design's viscous damping
-//! (Rayleigh α, β, and the discrete dashpots and joint dampers `C_d`), `K_η = Σₚ ηₚKₚ` the
+//! (Rayleigh α, β, and `C_d`: the discrete dashpots and joint dampers and the component modal
+//! damping of flexible bodies, `damping.component_modes`), `K_η = Σₚ ηₚKₚ` the
 //! hysteretic damping of loss factors (frequency-independent complex stiffness `K(1 + iη)`,
 //! as Nastran's `GE` and ANSYS's `DMPR` in a harmonic analysis), both from
 //! [`crate::assembly::damping`]. A response is the complex amplitude U of one nodal DOF; the
@@ -365,7 +366,10 @@ fn band_ratios(model: &HarmonicModel<'_>, modes: &Modes) -> Vec<f64> {
             }
             let phi: Vec<f64> = (0..n).map(|r| modes.vectors[(r, i)]).collect();
             let mut z = model.rayleigh.map_or(0.0, |r| r.damping_ratio(w));
-            if let Some(c) = &model.damping.c_discrete {
+            for c in [&model.damping.c_discrete, &model.damping.c_component]
+                .into_iter()
+                .flatten()
+            {
                 z += quad(c, &phi) / (2.0 * w);
             }
             if let Some(k) = &model.damping.k_loss {

@@ -80,7 +80,12 @@ pub(super) fn solve(
         .collect();
 
     let (alpha, beta) = model.rayleigh.map_or((0.0, 0.0), |r| (r.alpha, r.beta));
-    let c_d = model.damping.c_discrete.as_ref().map(|c| project(c, phi));
+    // Viscous non-proportional damping: dashpots and joint dampers, component modal damping.
+    let c_d = [&model.damping.c_discrete, &model.damping.c_component]
+        .into_iter()
+        .flatten()
+        .map(|c| project(c, phi))
+        .reduce(|a, b| a + b);
     let k_eta = model.damping.k_loss.as_ref().map(|k| project(k, phi));
     let coupled = c_d.is_some() || k_eta.is_some();
     let respond = |y: &[c64]| -> Vec<c64> {
