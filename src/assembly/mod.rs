@@ -230,9 +230,9 @@ fn assemble_matrices(
         },
     )?;
 
-    scatter_elements(
+    translational_mass += scatter_elements(
         &mut kb,
-        &mut mb,
+        mb.as_mut(),
         mesh.triangles.len(),
         |i| &mesh.triangles[i].nodes,
         |i| {
