@@ -327,9 +327,10 @@ impl Design {
         let Some(act) = &self.actuator else {
             return Ok(None);
         };
+        // Imported mesh files are not generated: they stay, in global axes.
         let has_features = !(self.points.is_empty()
-            && self.beams.is_empty()
-            && self.shells.is_empty()
+            && self.beams.iter().all(|b| b.points[0] == super::mesh_files::IMPORTED)
+            && self.shells.iter().all(|s| s.points[0] == super::mesh_files::IMPORTED)
             && self.point_masses.is_empty()
             && self.springs.is_empty()
             && self.rigid_links.is_empty()
@@ -760,7 +761,7 @@ impl Design {
 
         // Orientation: the shell patch corners must be counter-clockwise about their normal;
         // the patch is convex by construction, so either order is valid for the element.
-        let design = Design {
+        let mut design = Design {
             name: self.name.clone(),
             units: self.units.clone(),
             materials: self.materials.clone(),
@@ -786,7 +787,9 @@ impl Design {
             // (the actuator's frame is the design's global frame); validation refuses point,
             // line and pressure loads on an actuator, whose points are generated.
             loads: self.loads.clone(),
+            mesh_files: self.mesh_files.clone(),
         };
+        design.attach_imported();
         design.validate(file)?;
         Ok(Some(ExpandedActuator {
             design,

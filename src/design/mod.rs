@@ -14,6 +14,7 @@
 pub mod actuator;
 pub mod damping;
 pub mod loads;
+pub mod mesh_files;
 pub mod prestress;
 mod validate;
 
@@ -51,12 +52,19 @@ pub struct Design {
     /// Point coordinates `[x, y, z]` in m, referred to by index.
     #[serde(default)]
     pub points: Vec<[f64; 3]>,
-    /// Beam lines, each meshed into `elements` 2-node frame elements.
-    #[serde(default)]
+    /// Beam lines, each meshed into `elements` 2-node frame elements. After loading, the
+    /// `beams` entries of `mesh_files` follow as beam lines with explicit elements
+    /// ([`mesh_files`]; not written back when the design is serialised).
+    #[serde(default, serialize_with = "authored_beams")]
     pub beams: Vec<BeamLine>,
     /// Planar quadrilateral shell patches, each meshed into an `[n, m]` grid of 4-node shells.
-    #[serde(default)]
+    /// After loading, the `shells` entries of `mesh_files` follow as patches with explicit
+    /// elements ([`mesh_files`]; not written back when the design is serialised).
+    #[serde(default, serialize_with = "authored_shells")]
     pub shells: Vec<ShellPatch>,
+    /// Shells and beams imported from Gmsh MSH files ([`mesh_files`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub mesh_files: Vec<mesh_files::MeshFile>,
     /// Concentrated masses at points.
     #[serde(default)]
     pub point_masses: Vec<PointMass>,
@@ -271,6 +279,9 @@ pub enum NodeSelector {
     Line([usize; 2]),
     /// Every node of the mesh.
     All,
+    /// Every node of the elements of a physical group of the design's mesh files, of any
+    /// dimension ([`mesh_files`]).
+    Group(String),
 }
 
 /// A nodal degree of freedom.
@@ -365,6 +376,22 @@ where
     deserializer.deserialize_map(Unique(std::marker::PhantomData))
 }
 
+fn authored_beams<S: serde::Serializer>(beams: &[BeamLine], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(
+        beams
+            .iter()
+            .filter(|b| b.points[0] != mesh_files::IMPORTED),
+    )
+}
+
+fn authored_shells<S: serde::Serializer>(shells: &[ShellPatch], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(
+        shells
+            .iter()
+            .filter(|p| p.points[0] != mesh_files::IMPORTED),
+    )
+}
+
 fn one() -> usize {
     1
 }
@@ -374,9 +401,14 @@ fn one_by_one() -> [usize; 2] {
 }
 
 impl Design {
-    /// Parses a design from JSON text. `file` names the source in error messages.
+    /// Parses a design from JSON text. `file` names the source in error messages, and its
+    /// directory is where the paths of `mesh_files` start.
     pub fn from_json_str(text: &str, file: &str) -> Result<Self, Error> {
-        let design: Design = parse_json(text, file)?;
+        let mut design: Design = parse_json(text, file)?;
+        if !design.mesh_files.is_empty() {
+            let base = Path::new(file).parent().unwrap_or(Path::new(""));
+            design.import_mesh_files(base, file)?;
+        }
         design.validate(file)?;
         Ok(design)
     }

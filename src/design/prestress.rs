@@ -227,14 +227,32 @@ pub(crate) fn validate(design: &Design, file: &str) -> Result<(), Error> {
     Ok(())
 }
 
-/// Patch axes e₁ = (p1 − p0)/|…|, e₂ = n × e₁ with n = (p1 − p0) × (p3 − p0)/|…|.
+/// Patch axes e₁ = (p1 − p0)/|…|, e₂ = n × e₁ with n = (p1 − p0) × (p3 − p0)/|…|. An imported
+/// patch (from a mesh file) has no corners: its axes are taken per element from the element's
+/// normal n, with e₁ the global x axis projected on the element's plane (global y where the
+/// element is normal to x), [`imported_axes`]; this returns the axes of a patch normal to z.
 pub fn patch_axes(design: &Design, patch: usize) -> (Vector3<f64>, Vector3<f64>) {
+    if design.is_imported_patch(patch) {
+        return imported_axes(&Vector3::z());
+    }
     let p = design.shells[patch].points.map(|i| {
         let c = design.points[i];
         Vector3::new(c[0], c[1], c[2])
     });
     let e1 = (p[1] - p[0]).normalize();
     let n = (p[1] - p[0]).cross(&(p[3] - p[0])).normalize();
+    (e1, n.cross(&e1))
+}
+
+/// Axes of an imported shell element with unit normal `n`: e₁ the global x axis projected on
+/// its plane (global y when x is within 1° of the normal), e₂ = n × e₁.
+pub fn imported_axes(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let pick = if n.x.abs() < 0.9998 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let e1 = (pick - n * n.dot(&pick)).normalize();
     (e1, n.cross(&e1))
 }
 
@@ -294,10 +312,14 @@ pub fn element_prestress(
                 path: format!("shells[{}]", s.patch),
                 source,
             })?;
-            let (e1, e2) = &axes[s.patch];
+            let (e1, e2) = if design.is_imported_patch(s.patch) {
+                imported_axes(&frame.row(2).transpose())
+            } else {
+                axes[s.patch]
+            };
             Ok(crate::element::geometric::membrane_force_in_frame(
                 force,
-                (e1, e2),
+                (&e1, &e2),
                 &frame,
             ))
         })

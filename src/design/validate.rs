@@ -208,7 +208,12 @@ impl Design {
     pub fn coincidence_tolerance(&self) -> f64 {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        for p in &self.points {
+        let imported = self
+            .mesh_files
+            .iter()
+            .filter_map(|m| m.loaded.as_ref())
+            .flat_map(|m| m.nodes.iter().map(|x| [x.x, x.y, x.z]));
+        for p in self.points.iter().copied().chain(imported) {
             for k in 0..3 {
                 lo[k] = lo[k].min(p[k]);
                 hi[k] = hi[k].max(p[k]);
@@ -266,8 +271,12 @@ impl Design {
         }
         let tol = self.coincidence_tolerance();
 
-        let mut elements: usize = 0;
+        let mut elements: usize = self.imported_element_count();
         for (i, b) in self.beams.iter().enumerate() {
+            if b.points[0] == super::mesh_files::IMPORTED {
+                // Checked element by element when the mesh file was imported.
+                continue;
+            }
             let path = format!("beams[{i}]");
             let p0 = c.point(self, &format!("{path}.points[0]"), b.points[0])?;
             let p1 = c.point(self, &format!("{path}.points[1]"), b.points[1])?;
@@ -319,6 +328,9 @@ impl Design {
             elements = elements.saturating_add(b.elements);
         }
         for (i, s) in self.shells.iter().enumerate() {
+            if s.points[0] == super::mesh_files::IMPORTED {
+                continue;
+            }
             let path = format!("shells[{i}]");
             let mut corners = [Vector3::zeros(); 4];
             for (k, corner) in corners.iter_mut().enumerate() {
@@ -366,7 +378,7 @@ impl Design {
         {
             return Err(c.err(
                 "beams/shells",
-                "the design has no beams, shells, point masses or springs: there is no structure to analyse",
+                "the design has no beams, shells, point masses or springs (nor mesh files): there is no structure to analyse",
             ));
         }
         for (i, pm) in self.point_masses.iter().enumerate() {
@@ -470,6 +482,17 @@ impl Design {
                     }
                 }
                 NodeSelector::All => {}
+                NodeSelector::Group(name) => {
+                    let known = self.mesh_group_names();
+                    if !known.contains(&name.as_str()) {
+                        return Err(c.err(
+                            format!("{path}.at.group"),
+                            format!(
+                                "no physical group {name:?} in the design's mesh files (their groups: {known:?})"
+                            ),
+                        ));
+                    }
+                }
             }
             if s.fixed.is_empty() {
                 return Err(c.err(

@@ -508,7 +508,7 @@ pub fn write_inp_step(
                     }
                 }
             }
-            NodeSelector::Point(_) => {}
+            NodeSelector::Point(_) | NodeSelector::Group(_) => {}
         }
         selected.sort_unstable();
         selected.dedup();

@@ -10,11 +10,19 @@
 //!
 //! A shell patch is mapped bilinearly from its corners, so skewed and tapered planar
 //! quadrilaterals give straight-sided grids with matching edge nodes.
+//!
+//! Imported meshes ([`crate::design::mesh_files`]) come last: each node of an imported element
+//! merges with the node already within the tolerance (a design point, a generated node, a node
+//! of an earlier mesh file) or becomes a new one, and the elements are taken as they are. The
+//! physical groups of the files become named node sets ([`Mesh::groups`]).
 
-use std::collections::HashMap;
+pub mod gmsh;
+
+use std::collections::{BTreeMap, HashMap};
 
 use nalgebra::Vector3;
 
+use crate::design::mesh_files::IMPORTED;
 use crate::design::{Design, Joint, NodeSelector};
 use crate::error::Error;
 
@@ -51,6 +59,9 @@ pub struct Mesh {
     pub shells: Vec<ShellRecord>,
     /// Coincidence tolerance used for merging, m.
     pub tolerance: f64,
+    /// The physical groups of imported meshes: name → mesh nodes (ascending). Nodes of a group
+    /// that no element uses are not part of the structure and are left out.
+    pub groups: BTreeMap<String, Vec<usize>>,
 }
 
 /// Default local z reference of a beam: global z, or global y for a beam along z.
@@ -163,11 +174,11 @@ impl Mesh {
         };
 
         let mut used = vec![false; npoints];
-        for b in &design.beams {
+        for b in design.beams.iter().filter(|b| b.points[0] != IMPORTED) {
             used[b.points[0]] = true;
             used[b.points[1]] = true;
         }
-        for s in &design.shells {
+        for s in design.shells.iter().filter(|s| s.points[0] != IMPORTED) {
             for &p in &s.points {
                 used[p] = true;
             }
@@ -252,6 +263,9 @@ impl Mesh {
 
         let mut beams = Vec::new();
         for (li, line) in design.beams.iter().enumerate() {
+            if line.points[0] == IMPORTED {
+                continue;
+            }
             let path = format!("beams[{li}]");
             let (pa, pb) = (line.points[0], line.points[1]);
             let (xa, xb) = (point(pa), point(pb));
@@ -290,6 +304,9 @@ impl Mesh {
 
         let mut shells = Vec::new();
         for (si, patch) in design.shells.iter().enumerate() {
+            if patch.points[0] == IMPORTED {
+                continue;
+            }
             let path = format!("shells[{si}]");
             let c = patch.points.map(point);
             let [n, m] = patch.elements;
@@ -324,12 +341,77 @@ impl Mesh {
             }
         }
 
+        // Imported meshes: merge their element nodes, then take their elements.
+        let imported_patch: Vec<usize> = (0..design.shells.len())
+            .filter(|&p| design.is_imported_patch(p))
+            .collect();
+        let imported_line: Vec<usize> = (0..design.beams.len())
+            .filter(|&l| design.is_imported_line(l))
+            .collect();
+        let (patch_sources, line_sources) = design.imported_sources();
+        let mut groups: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+        let mut node_maps: Vec<Vec<Option<usize>>> = Vec::new();
+        for (i, m) in design.mesh_files.iter().enumerate() {
+            let Some(im) = &m.loaded else {
+                node_maps.push(Vec::new());
+                continue;
+            };
+            let path = format!("mesh_files[{i}]");
+            let mut map = vec![None; im.nodes.len()];
+            for k in im.element_nodes() {
+                map[k] = Some(generated(&mut table, &mut node_point, im.nodes[k], &path)?);
+            }
+            for (name, list) in &im.groups {
+                let mut ns: Vec<usize> = list.iter().filter_map(|&k| map[k]).collect();
+                ns.sort_unstable();
+                ns.dedup();
+                groups.insert(name.clone(), ns);
+            }
+            node_maps.push(map);
+        }
+        let node = |i: usize, k: usize| node_maps[i][k].expect("element node mapped");
+        for (&(i, j), &patch) in patch_sources.iter().zip(&imported_patch) {
+            let im = design.mesh_files[i].loaded.as_ref().expect("loaded");
+            for q in &im.quads[j] {
+                shells.push(ShellRecord {
+                    nodes: q.nodes.map(|k| node(i, k)),
+                    patch,
+                });
+            }
+        }
+        for (&(i, j), &line) in line_sources.iter().zip(&imported_line) {
+            let im = design.mesh_files[i].loaded.as_ref().expect("loaded");
+            let given = design.beams[line]
+                .orientation
+                .map(|o| Vector3::new(o[0], o[1], o[2]).normalize());
+            for l in &im.lines[j] {
+                let nodes = l.nodes.map(|k| node(i, k));
+                if nodes[0] == nodes[1] {
+                    return Err(Error::invalid(
+                        file,
+                        format!("mesh_files[{i}].beams[{j}]"),
+                        format!(
+                            "the two nodes of element {} of {} merge into one",
+                            l.tag, im.path
+                        ),
+                    ));
+                }
+                let axis = table.nodes[nodes[1]] - table.nodes[nodes[0]];
+                beams.push(BeamRecord {
+                    nodes,
+                    line,
+                    orientation: given.unwrap_or_else(|| default_orientation(&axis)),
+                });
+            }
+        }
+
         Ok(Mesh {
             nodes: table.nodes,
             point_nodes,
             beams,
             shells,
             tolerance,
+            groups,
         })
     }
 
@@ -356,6 +438,22 @@ impl Mesh {
             })
         };
         match selector {
+            NodeSelector::Group(name) => match self.groups.get(name) {
+                Some(nodes) if !nodes.is_empty() => Ok(nodes.clone()),
+                Some(_) => Err(Error::invalid(
+                    file,
+                    format!("{path}.at.group"),
+                    format!("the physical group {name:?} has no node on the structure's elements"),
+                )),
+                None => Err(Error::invalid(
+                    file,
+                    format!("{path}.at.group"),
+                    format!(
+                        "no physical group {name:?} in the design's mesh files (their groups: {:?})",
+                        self.groups.keys().collect::<Vec<_>>()
+                    ),
+                )),
+            },
             NodeSelector::Point(p) => Ok(vec![node_of(*p, "at.point")?]),
             NodeSelector::All => Ok((0..self.nodes.len()).collect()),
             NodeSelector::Line([p, q]) => {

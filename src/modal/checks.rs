@@ -56,7 +56,7 @@ const SIZE_BAND: (f64, f64) = (1.0e-4, 1.0e3);
 
 /// All warnings for a meshed design, naming its features as `names` says.
 pub fn model_warnings(design: &Design, mesh: &Mesh, names: &ModelNames) -> Vec<String> {
-    let mut w = Vec::new();
+    let mut w = design.import_warnings();
     for (name, m) in &design.materials {
         if m.density < DENSITY_BAND.0 || m.density > DENSITY_BAND.1 {
             w.push(format!(

@@ -421,6 +421,7 @@ mod tests {
                 patch: 0,
             }],
             tolerance: 1e-9,
+            groups: Default::default(),
         }
     }
 

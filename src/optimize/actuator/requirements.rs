@@ -340,6 +340,7 @@ impl Requirements {
             compliant_joints: Vec::new(),
             loads: None,
             prestress: None,
+            mesh_files: Vec::new(),
             actuator: Some(ActuatorSpec {
                 crank: x[0] * d,
                 coupler: x[1] * d,

@@ -621,6 +621,7 @@ mod tests {
             }],
             shells: vec![],
             tolerance: 1e-9,
+            groups: Default::default(),
         };
         let mut shape = vec![0.0; 12];
         mode_shape_figure(dir, "zero", &mesh, &shape, "zero").unwrap();

@@ -1,0 +1,851 @@
+//! The `mesh_files` section of a design: shells and beams imported from Gmsh MSH files.
+//!
+//! ```json
+//! "mesh_files": [
+//!   { "file": "../meshes/bird-wing.msh", "scale": 0.001,
+//!     "shells": [ { "group": "membrane", "thickness": 5e-5, "material": "pet", "part": "wing membrane" } ],
+//!     "beams":  [ { "group": "spar", "section": "spar_tube", "material": "carbon", "orientation": [0, 0, 1] } ],
+//!     "transform": { "rotate_deg": [0, 0, 90], "translate": [0, 0.01, 0] } }
+//! ]
+//! ```
+//!
+//! - `file` is relative to the design file's directory. The reader is [`crate::mesh::gmsh`]
+//!   (MSH 4.1 ASCII and binary, MSH 2.2 ASCII).
+//! - Coordinates become `x' = R_z R_y R_x (scale · x) + translate`: `scale` (> 0, default 1)
+//!   multiplies coordinates only (thicknesses and sections stay SI), then the rotations about the
+//!   global x, y and z axes (degrees, in that order), then the translation (m).
+//! - Each `shells` entry maps a Gmsh physical surface group to a shell property (thickness,
+//!   material, part). It becomes one entry of the design's shell patches, numbered after the
+//!   patches the design lists itself, in the order of `mesh_files` and their `shells`; that index
+//!   is what `loads.pressures[].shell` and `prestress.shells[].shell` name. Its 4-node
+//!   quadrangles become MITC4 shells, each with its own normal (the node order Gmsh gives it).
+//! - Each `beams` entry maps a physical curve group of 2-node lines to a beam property (section,
+//!   material, part, orientation of the section's local z; default as for beam lines, per
+//!   element). It becomes one beam line, numbered after the design's own.
+//! - Any physical group, of any dimension, selects the nodes of all its elements where the
+//!   design takes a node set: `"at": { "group": "root" }` in `supports` (Gmsh point groups are
+//!   1-node elements, type 15; line groups not listed under `beams` are node sets, not beams).
+//!   Group names are global across the design's mesh files: a name defined in two files is an
+//!   error. Groups the design does not mention are allowed.
+//! - Coincident nodes (within [`super::COINCIDENCE_TOLERANCE`] of the model's size) merge: the
+//!   duplicates inside one file (with a warning), the nodes of two files, and a mesh node with a
+//!   design point or a node generated on a beam line or shell patch. So joints, springs, point
+//!   masses and the design's beams attach to an imported mesh through a design point placed at
+//!   one of its nodes. A mesh node that falls on both points of a joint is an error (which side
+//!   it belongs to is ambiguous).
+//!
+//! Checks (errors name the design file and the key, and the mesh file and element tag): the
+//! scale and transform, an entry with neither shells nor beams, unknown groups, a surface group
+//! under `beams` or a shells group without surface elements, higher-order or volume elements
+//! (by Gmsh type), degenerate or inverted (non-convex, self-crossing) elements, duplicate element
+//! tags; warnings: duplicate nodes merged, shells whose orientation flips across an edge, edges
+//! shared by more than two shells (non-manifold), a mesh in several disconnected pieces, warped
+//! quadrangles (the worst warp), and a mesh whose size suggests a unit slip (a mesh drawn in
+//! millimetres without `scale`).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+
+use nalgebra::{Rotation3, Vector3};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use super::{BeamLine, Design, ShellPatch};
+use crate::error::Error;
+use crate::mesh::gmsh::{self, MshMesh};
+
+/// Point index marking a shell patch or beam line imported from a mesh file (its elements are
+/// explicit; it has no corner or end points).
+pub const IMPORTED: usize = usize::MAX;
+
+/// Quadrangle warping (distance from the mean plane over the mean edge length) above which the
+/// import warns; the element itself refuses [`crate::element::shell::WARPING_LIMIT`].
+pub const WARP_WARNING: f64 = 0.01;
+
+/// Mesh extents (bounding-box diagonal, m, after scale) outside which the import suspects a
+/// unit slip: flapping-wing structures span centimetres to a metre or two.
+pub const PLAUSIBLE_SIZE_M: [f64; 2] = [1e-3, 20.0];
+
+/// One imported mesh file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MeshFile {
+    /// Path of the `.msh` file, relative to the design file.
+    pub file: String,
+    /// Factor on the file's coordinates (0.001 for a mesh drawn in mm); default 1.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub scale: f64,
+    /// Rigid placement after scaling.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transform: Option<Transform>,
+    /// Surface groups that become shells.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shells: Vec<ShellGroup>,
+    /// Curve groups that become beams.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub beams: Vec<BeamGroup>,
+    /// The file as read and placed (set when the design is loaded).
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub loaded: Option<Arc<ImportedMesh>>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
+}
+
+/// Rotation (degrees about global x, then y, then z) and translation (m).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Transform {
+    #[serde(default)]
+    pub translate: [f64; 3],
+    #[serde(default)]
+    pub rotate_deg: [f64; 3],
+}
+
+impl Transform {
+    /// `x ↦ R_z R_y R_x x + t`.
+    pub fn apply(&self, x: Vector3<f64>) -> Vector3<f64> {
+        let [a, b, c] = self.rotate_deg.map(f64::to_radians);
+        let r = Rotation3::from_axis_angle(&Vector3::z_axis(), c)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), b)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), a);
+        r * x + Vector3::from(self.translate)
+    }
+}
+
+/// A physical surface group meshed into shells.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ShellGroup {
+    /// Gmsh physical group name.
+    pub group: String,
+    /// Thickness in m.
+    pub thickness: f64,
+    /// Name of a material in `materials`.
+    pub material: String,
+    /// Part name (strain and kinetic energy shares); default "shells".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
+}
+
+/// A physical curve group of 2-node lines meshed into beams.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BeamGroup {
+    /// Gmsh physical group name.
+    pub group: String,
+    /// Name of a section in `sections`.
+    pub section: String,
+    /// Name of a material in `materials`.
+    pub material: String,
+    /// Part name; default "beams".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
+    /// Reference direction of the section's local z axis (as for beam lines).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<[f64; 3]>,
+}
+
+/// An element of an imported mesh: its nodes (indices into [`ImportedMesh::nodes`]) and Gmsh tag.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Imported<const N: usize> {
+    pub nodes: [usize; N],
+    pub tag: u64,
+}
+
+/// A mesh file read, placed and checked.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ImportedMesh {
+    /// The file as named in errors (the path opened).
+    pub path: String,
+    /// Format read ("4.1 binary", …).
+    pub format: String,
+    /// Distinct node positions in m, global axes (duplicates within the file merged).
+    pub nodes: Vec<Vector3<f64>>,
+    /// Per `shells` entry: its quadrangles.
+    pub quads: Vec<Vec<Imported<4>>>,
+    /// Per `shells` entry: its triangles.
+    pub triangles: Vec<Vec<Imported<3>>>,
+    /// Per `beams` entry: its 2-node lines.
+    pub lines: Vec<Vec<Imported<2>>>,
+    /// Every physical group: name → its nodes (ascending, indices into `nodes`).
+    pub groups: BTreeMap<String, Vec<usize>>,
+    /// Plausible-but-suspicious findings.
+    pub warnings: Vec<String>,
+}
+
+impl ImportedMesh {
+    /// Nodes used by the structure's elements (shells and beams), ascending.
+    pub fn element_nodes(&self) -> Vec<usize> {
+        let mut used: Vec<usize> = self
+            .quads
+            .iter()
+            .flatten()
+            .flat_map(|e| e.nodes)
+            .chain(self.triangles.iter().flatten().flat_map(|e| e.nodes))
+            .chain(self.lines.iter().flatten().flat_map(|e| e.nodes))
+            .collect();
+        used.sort_unstable();
+        used.dedup();
+        used
+    }
+}
+
+impl Design {
+    /// True when shell patch `p` comes from a mesh file.
+    pub fn is_imported_patch(&self, p: usize) -> bool {
+        self.shells.get(p).is_some_and(|s| s.points[0] == IMPORTED)
+    }
+
+    /// True when beam line `l` comes from a mesh file.
+    pub fn is_imported_line(&self, l: usize) -> bool {
+        self.beams.get(l).is_some_and(|b| b.points[0] == IMPORTED)
+    }
+
+    /// Warnings gathered while importing the mesh files.
+    pub fn import_warnings(&self) -> Vec<String> {
+        self.mesh_files
+            .iter()
+            .filter_map(|m| m.loaded.as_ref())
+            .flat_map(|m| m.warnings.iter().cloned())
+            .collect()
+    }
+
+    /// Reads every mesh file (relative to `base`), places and checks it, and appends one shell
+    /// patch per `shells` entry and one beam line per `beams` entry. `file` names the design.
+    pub fn import_mesh_files(&mut self, base: &Path, file: &str) -> Result<(), Error> {
+        for (i, s) in self.shells.iter().enumerate() {
+            if s.points.contains(&IMPORTED) {
+                return Err(Error::invalid(
+                    file,
+                    format!("shells[{i}].points"),
+                    "point index out of range",
+                ));
+            }
+        }
+        for (i, b) in self.beams.iter().enumerate() {
+            if b.points.contains(&IMPORTED) {
+                return Err(Error::invalid(
+                    file,
+                    format!("beams[{i}].points"),
+                    "point index out of range",
+                ));
+            }
+        }
+        let mut owner: BTreeMap<String, usize> = BTreeMap::new();
+        for i in 0..self.mesh_files.len() {
+            let path = base.join(&self.mesh_files[i].file);
+            let shown = path.display().to_string();
+            let key = format!("mesh_files[{i}]");
+            if self.mesh_files[i].file.trim().is_empty() {
+                return Err(Error::invalid(file, format!("{key}.file"), "is empty"));
+            }
+            let bytes = std::fs::read(&path).map_err(|e| {
+                Error::invalid(file, format!("{key}.file"), format!("cannot read {shown}: {e}"))
+            })?;
+            let msh = gmsh::parse(&bytes, &shown)?;
+            let imported = import(self, &self.mesh_files[i], &msh, &shown, file, &key)?;
+            for name in imported.groups.keys() {
+                if let Some(&other) = owner.get(name) {
+                    return Err(Error::invalid(
+                        file,
+                        key.clone(),
+                        format!(
+                            "{shown} defines the physical group {name:?}, which mesh_files[{other}] defines too: group names are global across the design's mesh files"
+                        ),
+                    ));
+                }
+                owner.insert(name.clone(), i);
+            }
+            self.mesh_files[i].loaded = Some(Arc::new(imported));
+        }
+        self.attach_imported();
+        Ok(())
+    }
+
+    /// Appends the shell patches and beam lines of the loaded mesh files (after removing any
+    /// appended before).
+    pub fn attach_imported(&mut self) {
+        self.shells.retain(|s| s.points[0] != IMPORTED);
+        self.beams.retain(|b| b.points[0] != IMPORTED);
+        for m in &self.mesh_files {
+            if m.loaded.is_none() {
+                continue;
+            }
+            for g in &m.shells {
+                self.shells.push(ShellPatch {
+                    points: [IMPORTED; 4],
+                    thickness: g.thickness,
+                    material: g.material.clone(),
+                    elements: [1, 1],
+                    part: g.part.clone(),
+                });
+            }
+            for g in &m.beams {
+                self.beams.push(BeamLine {
+                    points: [IMPORTED; 2],
+                    section: g.section.clone(),
+                    material: g.material.clone(),
+                    elements: 1,
+                    orientation: g.orientation,
+                    part: g.part.clone(),
+                });
+            }
+        }
+    }
+
+    /// For each imported patch or line, in design order: (mesh file, entry).
+    pub(crate) fn imported_sources(&self) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+        let mut shells = Vec::new();
+        let mut beams = Vec::new();
+        for (i, m) in self.mesh_files.iter().enumerate() {
+            if m.loaded.is_none() {
+                continue;
+            }
+            shells.extend((0..m.shells.len()).map(|j| (i, j)));
+            beams.extend((0..m.beams.len()).map(|j| (i, j)));
+        }
+        (shells, beams)
+    }
+
+    /// Imported elements in all (shells and beams), for the element limit.
+    pub(crate) fn imported_element_count(&self) -> usize {
+        self.mesh_files
+            .iter()
+            .filter_map(|m| m.loaded.as_ref())
+            .map(|m| {
+                m.quads.iter().map(Vec::len).sum::<usize>()
+                    + m.triangles.iter().map(Vec::len).sum::<usize>()
+                    + m.lines.iter().map(Vec::len).sum::<usize>()
+            })
+            .sum()
+    }
+
+    /// The physical group names of all loaded mesh files.
+    pub fn mesh_group_names(&self) -> Vec<&str> {
+        let mut names: Vec<&str> = self
+            .mesh_files
+            .iter()
+            .filter_map(|m| m.loaded.as_ref())
+            .flat_map(|m| m.groups.keys().map(String::as_str))
+            .collect();
+        names.sort_unstable();
+        names
+    }
+}
+
+fn finite3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Places and checks one parsed file against its design entry.
+fn import(
+    design: &Design,
+    spec: &MeshFile,
+    msh: &MshMesh,
+    shown: &str,
+    file: &str,
+    key: &str,
+) -> Result<ImportedMesh, Error> {
+    let err = |k: &str, m: String| Error::invalid(file, format!("{key}{k}"), m);
+    if !(spec.scale.is_finite() && spec.scale > 0.0) {
+        return Err(err(
+            ".scale",
+            format!(
+                "must be a positive finite factor, found {} (a negative scale would mirror the mesh)",
+                spec.scale
+            ),
+        ));
+    }
+    let transform = spec.transform.clone().unwrap_or_default();
+    if !finite3(&transform.translate) {
+        return Err(err(".transform.translate", "must be finite".into()));
+    }
+    if !finite3(&transform.rotate_deg) {
+        return Err(err(".transform.rotate_deg", "must be finite".into()));
+    }
+    if spec.shells.is_empty() && spec.beams.is_empty() {
+        return Err(err(
+            "",
+            format!("{shown}: the entry lists neither `shells` nor `beams`, so nothing of the mesh would be analysed"),
+        ));
+    }
+    let group_names: Vec<&str> = {
+        let mut v: Vec<&str> = msh.groups.iter().map(|g| g.name.as_str()).collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    let known = || {
+        if group_names.is_empty() {
+            "the file defines no physical group (Gmsh: Physical Surface / Physical Curve)".to_string()
+        } else {
+            format!("the file's physical groups are {group_names:?}")
+        }
+    };
+    // Elements of each group (by name), by index into msh.elements.
+    let mut members: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+    for (e, el) in msh.elements.iter().enumerate() {
+        for &g in &el.groups {
+            members.entry(msh.groups[g].name.as_str()).or_default().push(e);
+        }
+    }
+    // Every element the design reaches must be of a type the import knows.
+    for el in &msh.elements {
+        if !el.groups.is_empty() && ![gmsh::POINT, gmsh::LINE2, gmsh::TRIANGLE3, gmsh::QUAD4].contains(&el.kind) {
+            let name = gmsh::element_type(el.kind).map_or("unknown", |t| t.1);
+            return Err(Error::invalid(
+                shown,
+                format!("element {}", el.tag),
+                format!(
+                    "is a {name} (Gmsh type {}), which cannot be imported: flapmodal takes 2-node lines, 3-node triangles and 4-node quadrangles (Gmsh: Mesh.ElementOrder = 1; volume meshes are not shells)",
+                    el.kind
+                ),
+            ));
+        }
+    }
+
+    // Placement, then merge duplicates within the file.
+    let placed: Vec<Vector3<f64>> = msh
+        .nodes
+        .iter()
+        .map(|p| transform.apply(Vector3::from(*p) * spec.scale))
+        .collect();
+    let (lo, hi) = bounds(&placed);
+    let diagonal = (hi - lo).norm();
+    let tol = if diagonal.is_finite() && diagonal > 0.0 {
+        super::COINCIDENCE_TOLERANCE * diagonal
+    } else {
+        f64::MIN_POSITIVE
+    };
+    let (nodes, map, duplicates) = merge_nodes(&placed, tol);
+    let mut warnings = Vec::new();
+    if let Some((a, b)) = duplicates.first() {
+        warnings.push(format!(
+            "{shown}: {} duplicate node(s) merged with a coincident node (e.g. node {} onto node {}); Gmsh: Geometry.Tolerance / Coherence",
+            duplicates.len(),
+            msh.node_tags[*a],
+            msh.node_tags[*b]
+        ));
+    }
+
+    let mut quads = Vec::new();
+    let mut triangles = Vec::new();
+    let mut lines = Vec::new();
+    let mut worst_warp = (0.0, 0u64);
+    for (j, g) in spec.shells.iter().enumerate() {
+        let path = format!("{key}.shells[{j}]");
+        if !(g.thickness.is_finite() && g.thickness > 0.0 && g.thickness <= super::validate::MAX_LENGTH) {
+            return Err(Error::invalid(
+                file,
+                format!("{path}.thickness"),
+                format!("must be a positive finite length, found {}", g.thickness),
+            ));
+        }
+        material(design, file, &format!("{path}.material"), &g.material)?;
+        let Some(list) = members.get(g.group.as_str()) else {
+            return Err(Error::invalid(
+                file,
+                format!("{path}.group"),
+                format!("{shown} has no physical group {:?}: {}", g.group, known()),
+            ));
+        };
+        let mut q = Vec::new();
+        let mut t = Vec::new();
+        for &e in list {
+            let el = &msh.elements[e];
+            let ns: Vec<usize> = el.nodes.iter().map(|&n| map[n]).collect();
+            match el.kind {
+                gmsh::QUAD4 => {
+                    let nodes4 = [ns[0], ns[1], ns[2], ns[3]];
+                    let warp = check_quad(&nodes, nodes4, tol).map_err(|m| {
+                        Error::invalid(shown, format!("element {}", el.tag), m)
+                    })?;
+                    if warp > worst_warp.0 {
+                        worst_warp = (warp, el.tag);
+                    }
+                    q.push(Imported { nodes: nodes4, tag: el.tag });
+                }
+                gmsh::TRIANGLE3 => {
+                    let nodes3 = [ns[0], ns[1], ns[2]];
+                    check_triangle(&nodes, nodes3, tol).map_err(|m| {
+                        Error::invalid(shown, format!("element {}", el.tag), m)
+                    })?;
+                    t.push(Imported { nodes: nodes3, tag: el.tag });
+                }
+                _ => {}
+            }
+        }
+        if q.is_empty() && t.is_empty() {
+            return Err(Error::invalid(
+                file,
+                format!("{path}.group"),
+                format!(
+                    "the group {:?} of {shown} holds no surface element (3-node triangle or 4-node quadrangle): list curve groups under `beams`",
+                    g.group
+                ),
+            ));
+        }
+        if let Some(first) = t.first() {
+            return Err(Error::invalid(
+                file,
+                format!("{path}.group"),
+                format!(
+                    "the group {:?} of {shown} holds {} 3-node triangles (e.g. element {}); triangle shells are not available in this build: mesh the surface into quadrangles (Gmsh: Mesh.RecombineAll = 1)",
+                    g.group,
+                    t.len(),
+                    first.tag
+                ),
+            ));
+        }
+        quads.push(q);
+        triangles.push(t);
+    }
+    for (j, g) in spec.beams.iter().enumerate() {
+        let path = format!("{key}.beams[{j}]");
+        if !design.sections.contains_key(&g.section) {
+            return Err(Error::invalid(
+                file,
+                format!("{path}.section"),
+                format!("no section named {:?}", g.section),
+            ));
+        }
+        material(design, file, &format!("{path}.material"), &g.material)?;
+        let orientation = match &g.orientation {
+            Some(o) => {
+                let v = Vector3::from(*o);
+                if !(finite3(o) && v.norm() > 0.0) {
+                    return Err(Error::invalid(
+                        file,
+                        format!("{path}.orientation"),
+                        format!("must be a finite non-zero direction, found {o:?}"),
+                    ));
+                }
+                Some(v.normalize())
+            }
+            None => None,
+        };
+        let Some(list) = members.get(g.group.as_str()) else {
+            return Err(Error::invalid(
+                file,
+                format!("{path}.group"),
+                format!("{shown} has no physical group {:?}: {}", g.group, known()),
+            ));
+        };
+        let mut l = Vec::new();
+        for &e in list {
+            let el = &msh.elements[e];
+            match el.kind {
+                gmsh::TRIANGLE3 | gmsh::QUAD4 => {
+                    return Err(Error::invalid(
+                        file,
+                        format!("{path}.group"),
+                        format!(
+                            "the group {:?} of {shown} is a surface group (element {} is a {}): list it under `shells`",
+                            g.group,
+                            el.tag,
+                            gmsh::element_type(el.kind).map_or("surface element", |t| t.1)
+                        ),
+                    ))
+                }
+                gmsh::LINE2 => {
+                    let ab = [map[el.nodes[0]], map[el.nodes[1]]];
+                    let axis = nodes[ab[1]] - nodes[ab[0]];
+                    if axis.norm() <= tol {
+                        return Err(Error::invalid(
+                            shown,
+                            format!("element {}", el.tag),
+                            "the 2-node line is degenerate: its nodes coincide",
+                        ));
+                    }
+                    if let Some(o) = orientation {
+                        if axis.normalize().cross(&o).norm() < 1e-6 {
+                            return Err(Error::invalid(
+                                file,
+                                format!("{path}.orientation"),
+                                format!(
+                                    "is parallel to element {} of {shown}: it must give the direction of the section's local z (height) axis",
+                                    el.tag
+                                ),
+                            ));
+                        }
+                    }
+                    l.push(Imported { nodes: ab, tag: el.tag });
+                }
+                _ => {}
+            }
+        }
+        if l.is_empty() {
+            return Err(Error::invalid(
+                file,
+                format!("{path}.group"),
+                format!("the group {:?} of {shown} holds no 2-node line", g.group),
+            ));
+        }
+        lines.push(l);
+    }
+
+    if worst_warp.0 > WARP_WARNING {
+        warnings.push(format!(
+            "{shown}: quadrangles far from planar: the worst, element {}, is warped by {:.3} of its mean edge (the flat shell is poor beyond about {WARP_WARNING}, refused beyond {})",
+            worst_warp.1,
+            worst_warp.0,
+            crate::element::shell::WARPING_LIMIT
+        ));
+    }
+    topology_warnings(&quads, &lines, nodes.len(), shown, &mut warnings);
+    if spec.scale == 1.0 && diagonal > PLAUSIBLE_SIZE_M[1] {
+        warnings.push(format!(
+            "{shown}: the mesh spans {diagonal:.4} m, far larger than a flapping-wing structure: a mesh drawn in millimetres needs \"scale\": 0.001"
+        ));
+    } else if diagonal < PLAUSIBLE_SIZE_M[0] {
+        warnings.push(format!(
+            "{shown}: the mesh spans only {diagonal:.3e} m after scaling: check `scale`"
+        ));
+    }
+
+    let mut groups: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    for (name, list) in &members {
+        let mut ns: Vec<usize> = list
+            .iter()
+            .flat_map(|&e| msh.elements[e].nodes.iter().map(|&n| map[n]))
+            .collect();
+        ns.sort_unstable();
+        ns.dedup();
+        groups.insert(name.to_string(), ns);
+    }
+    // Named groups without elements are still groups (selecting nothing).
+    for g in &msh.groups {
+        groups.entry(g.name.clone()).or_default();
+    }
+    Ok(ImportedMesh {
+        path: shown.to_string(),
+        format: msh.format.clone(),
+        nodes,
+        quads,
+        triangles,
+        lines,
+        groups,
+        warnings,
+    })
+}
+
+fn material(design: &Design, file: &str, path: &str, name: &str) -> Result<(), Error> {
+    if design.materials.contains_key(name) {
+        Ok(())
+    } else {
+        let known: Vec<&str> = design.materials.keys().map(String::as_str).collect();
+        Err(Error::invalid(
+            file,
+            path,
+            format!("no material named {name:?} (defined: {known:?})"),
+        ))
+    }
+}
+
+fn bounds(p: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for x in p {
+        lo = lo.inf(x);
+        hi = hi.sup(x);
+    }
+    if p.is_empty() {
+        (Vector3::zeros(), Vector3::zeros())
+    } else {
+        (lo, hi)
+    }
+}
+
+/// Merges nodes within `tol`: distinct positions, the new index of each node, and the
+/// (duplicate, kept) pairs in file order.
+#[allow(clippy::type_complexity)]
+fn merge_nodes(
+    p: &[Vector3<f64>],
+    tol: f64,
+) -> (Vec<Vector3<f64>>, Vec<usize>, Vec<(usize, usize)>) {
+    let cell = tol * 4.0;
+    let key = |x: &Vector3<f64>| {
+        [
+            (x.x / cell).floor() as i64,
+            (x.y / cell).floor() as i64,
+            (x.z / cell).floor() as i64,
+        ]
+    };
+    // Looked up only, never iterated: the output order is the file's.
+    let mut cells: std::collections::HashMap<[i64; 3], Vec<usize>> =
+        std::collections::HashMap::new();
+    let mut kept: Vec<Vector3<f64>> = Vec::new();
+    let mut first_of: Vec<usize> = Vec::new();
+    let mut map = Vec::with_capacity(p.len());
+    let mut duplicates = Vec::new();
+    for (i, x) in p.iter().enumerate() {
+        let k = key(x);
+        let mut found = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
+                        for &n in list {
+                            let closer = match found {
+                                None => true,
+                                Some(f) => n < f,
+                            };
+                            if (kept[n] - x).norm() <= tol && closer {
+                                found = Some(n);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        match found {
+            Some(n) => {
+                duplicates.push((i, first_of[n]));
+                map.push(n);
+            }
+            None => {
+                let n = kept.len();
+                kept.push(*x);
+                first_of.push(i);
+                cells.entry(k).or_default().push(n);
+                map.push(n);
+            }
+        }
+    }
+    (kept, map, duplicates)
+}
+
+/// Degenerate, self-crossing or non-convex quadrangles are errors; returns the warping.
+fn check_quad(nodes: &[Vector3<f64>], q: [usize; 4], tol: f64) -> Result<f64, String> {
+    let x = q.map(|i| nodes[i]);
+    for a in 0..4 {
+        for b in (a + 1)..4 {
+            if (x[a] - x[b]).norm() <= tol {
+                return Err(format!(
+                    "the quadrangle is degenerate: its nodes {} and {} coincide",
+                    a + 1,
+                    b + 1
+                ));
+            }
+        }
+    }
+    let normal = (x[2] - x[0]).cross(&(x[3] - x[1]));
+    let mean = (0..4).map(|k| (x[(k + 1) % 4] - x[k]).norm()).sum::<f64>() / 4.0;
+    if normal.norm() <= 1e-12 * mean * mean {
+        return Err(
+            "the quadrangle has no area: collinear nodes, or a node order that crosses itself"
+                .into(),
+        );
+    }
+    let n = normal.normalize();
+    for k in 0..4 {
+        let turn = (x[k] - x[(k + 3) % 4])
+            .cross(&(x[(k + 1) % 4] - x[k]))
+            .dot(&n);
+        if turn <= 1e-9 * mean * mean {
+            return Err(format!(
+                "the quadrangle is inverted or not convex at its node {} (its node order crosses itself or folds back)",
+                k + 1
+            ));
+        }
+    }
+    let c = x.iter().sum::<Vector3<f64>>() / 4.0;
+    Ok(x.iter().map(|p| (p - c).dot(&n).abs()).fold(0.0, f64::max) / mean)
+}
+
+fn check_triangle(nodes: &[Vector3<f64>], t: [usize; 3], tol: f64) -> Result<(), String> {
+    let x = t.map(|i| nodes[i]);
+    let mean = ((x[1] - x[0]).norm() + (x[2] - x[1]).norm() + (x[0] - x[2]).norm()) / 3.0;
+    if mean <= tol || (x[1] - x[0]).cross(&(x[2] - x[0])).norm() <= 1e-9 * mean * mean {
+        return Err("the triangle is degenerate: its nodes coincide or are collinear".into());
+    }
+    Ok(())
+}
+
+/// Orientation flips and non-manifold edges of the shells, and disconnected pieces.
+fn topology_warnings(
+    quads: &[Vec<Imported<4>>],
+    lines: &[Vec<Imported<2>>],
+    n_nodes: usize,
+    shown: &str,
+    warnings: &mut Vec<String>,
+) {
+    // Directed edge → elements using it in that direction.
+    let mut edges: BTreeMap<(usize, usize), Vec<(bool, u64)>> = BTreeMap::new();
+    for e in quads.iter().flatten() {
+        for k in 0..4 {
+            let (a, b) = (e.nodes[k], e.nodes[(k + 1) % 4]);
+            edges
+                .entry((a.min(b), a.max(b)))
+                .or_default()
+                .push((a < b, e.tag));
+        }
+    }
+    let mut flipped = None;
+    let mut nonmanifold = None;
+    for (edge, users) in &edges {
+        if users.len() > 2 && nonmanifold.is_none() {
+            nonmanifold = Some((*edge, users.len()));
+        }
+        if users.len() == 2 && users[0].0 == users[1].0 && flipped.is_none() {
+            flipped = Some((users[0].1, users[1].1));
+        }
+    }
+    if let Some((a, b)) = flipped {
+        warnings.push(format!(
+            "{shown}: shell elements {a} and {b} share an edge but face opposite ways (their normals flip across it): pressures act on opposite sides; reorient the surfaces in Gmsh (ReorientMesh or Reverse Surface)"
+        ));
+    }
+    if let Some((_, n)) = nonmanifold {
+        warnings.push(format!(
+            "{shown}: an edge is shared by {n} shell elements (a non-manifold junction)"
+        ));
+    }
+    // Connected pieces over shells and beams.
+    let mut parent: Vec<usize> = (0..n_nodes).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let mut used = vec![false; n_nodes];
+    let mut join = |ns: &[usize], parent: &mut Vec<usize>| {
+        for &n in ns {
+            used[n] = true;
+        }
+        for w in ns.windows(2) {
+            let (a, b) = (find(parent, w[0]), find(parent, w[1]));
+            if a != b {
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    };
+    for e in quads.iter().flatten() {
+        join(&e.nodes, &mut parent);
+    }
+    for e in lines.iter().flatten() {
+        join(&e.nodes, &mut parent);
+    }
+    let mut roots: Vec<usize> = (0..n_nodes)
+        .filter(|&i| used[i])
+        .map(|i| find(&mut parent, i))
+        .collect();
+    roots.sort_unstable();
+    roots.dedup();
+    if roots.len() > 1 {
+        warnings.push(format!(
+            "{shown}: the imported elements form {} disconnected pieces (they may still be joined through the design's own features)",
+            roots.len()
+        ));
+    }
+}
