@@ -741,7 +741,7 @@ fn check_quad(nodes: &[Vector3<f64>], q: [usize; 4], tol: f64) -> Result<f64, St
     let mean = (0..4).map(|k| (x[(k + 1) % 4] - x[k]).norm()).sum::<f64>() / 4.0;
     if normal.norm() <= 1e-12 * mean * mean {
         return Err(
-            "the quadrangle has no area: collinear nodes, or a node order that crosses itself"
+            "the quadrangle is inverted (its node order crosses itself) or has no area (collinear nodes)"
                 .into(),
         );
     }

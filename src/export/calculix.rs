@@ -427,7 +427,17 @@ pub fn write_inp_step(
             })?;
             Ok(Vector3::new(q[0], q[1], q[2]))
         };
-        let (xa, xb) = (p(0)?, p(1)?);
+        // A line imported from a mesh file has no end points: its first element gives the
+        // frame (exact for a straight group; ccx re-orthogonalises direction 1 against each
+        // element's axis, so a curved group in one plane keeps its height along `orientation`).
+        let (xa, xb) = if design.is_imported_line(li) {
+            let first = mesh.beams.iter().find(|b| b.line == li).ok_or_else(|| {
+                mesh_error(format!("imported beam line {li} has no element"))
+            })?;
+            (mesh.nodes[first.nodes[0]], mesh.nodes[first.nodes[1]])
+        } else {
+            (p(0)?, p(1)?)
+        };
         let orientation = match line.orientation {
             Some(o) => unit(&o, file, &format!("{path}.orientation"))?,
             None => crate::mesh::default_orientation(&(xb - xa)),

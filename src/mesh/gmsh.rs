@@ -446,11 +446,13 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// A count read from the file that must fit in what is left, each item taking at least
-    /// `min_bytes`: refuses counts that could not be real before anything is allocated.
-    fn count(&mut self, what: &str, min_bytes: usize) -> Result<usize, Error> {
+    /// A count read from the file that must fit in what is left, each item being at least
+    /// `tokens` numbers (2 bytes each in ASCII, a digit and a separator; 4 in binary): refuses
+    /// counts that could not be real before anything is allocated.
+    fn count(&mut self, what: &str, tokens: usize) -> Result<usize, Error> {
         let n = self.size(what)?;
-        let limit = self.remaining() / min_bytes.max(1);
+        let per = if self.binary { 4 } else { 2 };
+        let limit = self.remaining() / (tokens.max(1) * per);
         if n > limit as u64 {
             return Err(self.err(format!(
                 "{what} is {n}, more than the rest of the file can hold"
@@ -531,7 +533,7 @@ fn read_entities(
 ) -> Result<(), Error> {
     let mut counts = [0usize; 4];
     for c in counts.iter_mut() {
-        *c = r.count("the number of entities", 8)?;
+        *c = r.count("the number of entities", 5)?;
     }
     for (dim, &count) in counts.iter().enumerate() {
         for _ in 0..count {
@@ -540,13 +542,13 @@ fn read_entities(
             for _ in 0..coordinates {
                 r.float("an entity's bounding box")?;
             }
-            let n = r.count("the number of physical tags", 4)?;
+            let n = r.count("the number of physical tags", 1)?;
             let mut tags = Vec::with_capacity(n);
             for _ in 0..n {
                 tags.push(r.int("a physical tag")?);
             }
             if dim > 0 {
-                let b = r.count("the number of bounding entities", 4)?;
+                let b = r.count("the number of bounding entities", 1)?;
                 for _ in 0..b {
                     r.int("a bounding entity tag")?;
                 }
@@ -560,7 +562,7 @@ fn read_entities(
 }
 
 fn read_nodes_v4(r: &mut Reader<'_>, mesh: &mut MshMesh) -> Result<(), Error> {
-    let blocks = r.count("the number of node blocks", 16)?;
+    let blocks = r.count("the number of node blocks", 4)?;
     let total = r.count("the number of nodes", 4)?;
     r.size("the minimum node tag")?;
     r.size("the maximum node tag")?;
@@ -617,8 +619,8 @@ fn read_elements_v4(
     raw: &mut Vec<(u64, i32, Vec<u64>)>,
     physicals: &mut Vec<(i32, Vec<i32>)>,
 ) -> Result<(), Error> {
-    let blocks = r.count("the number of element blocks", 16)?;
-    let total = r.count("the number of elements", 4)?;
+    let blocks = r.count("the number of element blocks", 4)?;
+    let total = r.count("the number of elements", 2)?;
     r.size("the minimum element tag")?;
     r.size("the maximum element tag")?;
     raw.reserve(total);
@@ -629,7 +631,7 @@ fn read_elements_v4(
         let Some((nn, _)) = element_type(kind) else {
             return Err(r.err(format!("unknown Gmsh element type {kind}")));
         };
-        let n = r.count("the number of elements in a block", 4 * (nn + 1))?;
+        let n = r.count("the number of elements in a block", nn + 1)?;
         let tags = entity_groups.get(&(dim, entity)).cloned().unwrap_or_default();
         for _ in 0..n {
             let tag = r.size("an element tag")?;
@@ -654,7 +656,7 @@ fn read_elements_v4(
 }
 
 fn read_nodes_v2(r: &mut Reader<'_>, mesh: &mut MshMesh) -> Result<(), Error> {
-    let n = r.count("the number of nodes", 8)?;
+    let n = r.count("the number of nodes", 4)?;
     mesh.nodes.reserve(n);
     mesh.node_tags.reserve(n);
     for _ in 0..n {
@@ -690,7 +692,7 @@ fn read_elements_v2(
     raw: &mut Vec<(u64, i32, Vec<u64>)>,
     physicals: &mut Vec<(i32, Vec<i32>)>,
 ) -> Result<(), Error> {
-    let n = r.count("the number of elements", 8)?;
+    let n = r.count("the number of elements", 3)?;
     raw.reserve(n);
     for _ in 0..n {
         let tag: u64 = r.ascii("an element tag")?;

@@ -162,6 +162,10 @@ const MIN_SHELL_SLENDERNESS: f64 = 5.0;
 fn slenderness_warnings(design: &Design, names: &ModelNames, w: &mut Vec<String>) {
     let point = |i: usize| nalgebra::Vector3::from(design.points[i]);
     for (i, line) in design.beams.iter().enumerate() {
+        if design.is_imported_line(i) {
+            // Explicit elements: no end points (the mesh-size warnings cover a unit slip).
+            continue;
+        }
         let length = (point(line.points[1]) - point(line.points[0])).norm();
         let (Some(section), Some(material)) = (
             design.sections.get(&line.section),
@@ -193,6 +197,9 @@ fn slenderness_warnings(design: &Design, names: &ModelNames, w: &mut Vec<String>
         }
     }
     for (i, patch) in design.shells.iter().enumerate() {
+        if design.is_imported_patch(i) {
+            continue;
+        }
         let c = patch.points.map(point);
         let size = (0..4).map(|k| (c[(k + 1) % 4] - c[k]).norm()).sum::<f64>() / 4.0;
         let ratio = size / patch.thickness;
@@ -479,9 +486,16 @@ fn connection_warnings(design: &Design, mesh: &Mesh, names: &ModelNames, w: &mut
         ));
     };
     for (i, line) in design.beams.iter().enumerate() {
+        // Imported lines and patches have explicit elements, connected where nodes coincide.
+        if design.is_imported_line(i) {
+            continue;
+        }
         let (a, b) = (point(line.points[0]), point(line.points[1]));
         let u = (b - a).normalize();
         for (j, patch) in design.shells.iter().enumerate() {
+            if design.is_imported_patch(j) {
+                continue;
+            }
             for k in 0..4 {
                 let (pc, pd) = (patch.points[k], patch.points[(k + 1) % 4]);
                 let Some(overlap) = collinear_overlap(a, b, point(pc), point(pd), tol) else {
@@ -505,6 +519,9 @@ fn connection_warnings(design: &Design, mesh: &Mesh, names: &ModelNames, w: &mut
             }
         }
         for (j, other) in design.beams.iter().enumerate().skip(i + 1) {
+            if design.is_imported_line(j) {
+                continue;
+            }
             let (c, d) = (point(other.points[0]), point(other.points[1]));
             let Some(overlap) = collinear_overlap(a, b, c, d, tol) else {
                 continue;

@@ -373,7 +373,15 @@ fn beam_summaries(design: &Design, mesh: &Mesh, states: &[BeamElementState]) -> 
             beam,
             max_axial_force: 0.0,
             max_bending_moment: 0.0,
-            max_bending_moment_at: design.points[design.beams[beam].points[0]],
+            // An imported line has no end points: its first element's first node.
+            max_bending_moment_at: if design.is_imported_line(beam) {
+                mesh.beams
+                    .iter()
+                    .find(|r| r.line == beam)
+                    .map_or([0.0; 3], |r| mesh.nodes[r.nodes[0]].into())
+            } else {
+                design.points[design.beams[beam].points[0]]
+            },
             max_stress: None,
             max_stress_at: None,
         })
@@ -423,7 +431,14 @@ fn shell_summaries(
         .map(|shell| ShellSummary {
             shell,
             max_von_mises: 0.0,
-            max_von_mises_at: design.points[design.shells[shell].points[0]],
+            max_von_mises_at: if design.is_imported_patch(shell) {
+                mesh.shells
+                    .iter()
+                    .find(|r| r.patch == shell)
+                    .map_or([0.0; 3], |r| mesh.nodes[r.nodes[0]].into())
+            } else {
+                design.points[design.shells[shell].points[0]]
+            },
             max_von_mises_surface: "top",
             max_displacement: 0.0,
             max_bending_moment: 0.0,
