@@ -98,6 +98,18 @@ fn every_format_gives_the_generated_plate() {
 }
 
 #[test]
+fn triangles_import_as_the_generated_triangle_patch() {
+    // plate-tri.msh: the 4 × 4 cells split along the diagonal (x, y)–(x + h, y + h), the
+    // uniform pattern of a `"triangles": true` patch: the same model (module doc).
+    let generated = PLATE_GENERATED.replace(r#""elements": [4, 4]"#, r#""elements": [4, 4], "triangles": true"#);
+    let reference = frequencies(&Design::from_json_str(&generated, "generated.json").unwrap());
+    let d = load(&plate_import("plate-tri.msh", "", ""));
+    let m = Mesh::generate(&d, "design.json").unwrap();
+    assert_eq!((m.nodes.len(), m.shells.len(), m.triangles.len()), (25, 0, 32));
+    assert_close(&frequencies(&d), &reference, 1e-8, "triangle plate");
+}
+
+#[test]
 fn transform_is_a_rigid_placement() {
     // Rotating and translating a free-standing clamped plate leaves its frequencies unchanged
     // (no gravity, no prestress): an exact invariance.
@@ -381,15 +393,12 @@ fn element_errors_name_the_mesh_file_and_element() {
     missing_node[1] = (2, 3, 1, &[2, 5, 6, 9]);
     let mut second_order = sheet_elements();
     second_order[2] = (3, 8, 2, &[1, 2, 3]);
-    let mut triangles = sheet_elements();
-    triangles[1] = (2, 2, 1, &[2, 5, 6]);
     let cases: Vec<(Vec<(u64, i32, i32, &[u64])>, &[&str])> = vec![
         (bow_tie, &["mesh.msh: element 2", "inverted"]),
         (degenerate, &["mesh.msh: element 2", "degenerate"]),
         (duplicate_tag, &["mesh.msh: $Elements: element 1", "used twice"]),
         (missing_node, &["mesh.msh: $Elements: element 2", "node 9"]),
         (second_order, &["mesh.msh: element 3", "3-node second-order line (Gmsh type 8)"]),
-        (triangles, &["mesh_files[0].shells[0].group", "3-node triangles", "element 2"]),
     ];
     for (elements, expect) in cases {
         let e = with_mesh(&msh22(&nodes, &elements), &sheet_design(SHEETS)).unwrap_err();
@@ -402,10 +411,18 @@ fn element_errors_name_the_mesh_file_and_element() {
     assert!(e.contains("plate-order2.msh: element") && e.contains("second-order") && e.contains("(Gmsh type"), "{e}");
     // No physical group at all.
     let bare = msh22(&nodes, &sheet_elements())
-        .replace("$PhysicalNames\n3\n2 1 \"sheet\"\n1 2 \"line\"\n0 3 \"pin\"\n$EndPhysicalNames\n", "")
-        .replace(" 2 1 1 ", " 2 0 1 ")
-        .replace(" 2 2 1 ", " 2 0 1 ")
-        .replace(" 2 3 1 ", " 2 0 1 ");
+        .replace("$PhysicalNames\n3\n2 1 \"sheet\"\n1 2 \"line\"\n0 3 \"pin\"\n$EndPhysicalNames\n", "");
+    let bare: String = bare
+        .lines()
+        .map(|l| {
+            let mut f: Vec<&str> = l.split_whitespace().collect();
+            // Element lines (tag type 2 phys elementary nodes…): physical tag 0, no group.
+            if f.len() >= 6 && f[2] == "2" {
+                f[3] = "0";
+            }
+            f.join(" ") + "\n"
+        })
+        .collect();
     let e = with_mesh(&bare, &sheet_design(SHEETS)).unwrap_err();
     assert!(e.contains("defines no physical group"), "{e}");
     // Parse errors name the mesh file and the line.
@@ -532,4 +549,55 @@ fn shipped_meshes_regenerate_with_gmsh() {
             .fold(0.0, f64::max);
         assert!(d < 1e-6, "{msh}: nodes moved by {d} mm");
     }
+}
+
+/// cases/baseline.json without battens at the mesh's 24 × 6 divisions, and `wing_mesh` added
+/// to its wing (None: the generated trapezoid).
+fn baseline_actuator(wing_mesh: Option<serde_json::Value>) -> Design {
+    let text = std::fs::read_to_string(repo("cases/baseline.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let wing = v["actuator"]["wing"].as_object_mut().unwrap();
+    wing.remove("battens");
+    wing.insert("elements".into(), serde_json::json!([24, 6]));
+    if let Some(m) = wing_mesh {
+        wing.insert("mesh".into(), m);
+    }
+    load_in(&repo("cases"), &v.to_string()).unwrap()
+}
+
+fn wing_mesh(file: &str) -> serde_json::Value {
+    serde_json::json!({
+        "file": file, "scale": 0.001,
+        "shells": [ { "group": "membrane", "thickness": 5e-5, "material": "pet", "part": "wing membrane" } ],
+        "beams": [ { "group": "spar", "section": "spar_tube", "material": "carbon", "part": "wing spar", "orientation": [0, -1, 0] } ]
+    })
+}
+
+#[test]
+fn actuator_with_the_imported_rectangular_wing_matches_the_generated_wing() {
+    // The wing frame puts rect-wing.msh's nodes where the actuator generates its 24 × 6 wing
+    // (x along the spar from D, y aft), and its spar orientation [0, −1, 0] is the generated
+    // spar's global x: the same model (module doc), attached at D through the root_le node.
+    let generated = baseline_actuator(None);
+    let imported = baseline_actuator(Some(wing_mesh("../meshes/rect-wing.msh")));
+    let (fg, fi) = (frequencies(&generated), frequencies(&imported));
+    println!("actuator, generated wing {fg:?}\n          imported wing  {fi:?}");
+    assert_close(&fi, &fg, 1e-8, "actuator wing");
+}
+
+#[test]
+fn bird_wing_case_analyses() {
+    let d = Design::load(&repo("cases/bird-wing.json")).unwrap();
+    let options = AnalysisOptions {
+        modes: Some(6),
+        ..Default::default()
+    };
+    let a = analyze_design(&d, "cases/bird-wing.json", &options).unwrap();
+    let f: Vec<f64> = a.result.modes.iter().map(|m| m.frequency_hz).collect();
+    println!("bird wing (coarse): {f:?}");
+    println!("warnings: {:?}", a.result.warnings);
+    // 304 membrane quadrangles and 24 spar lines of the coarse mesh, attached at D.
+    assert_eq!(a.mesh.shells.len(), 304);
+    assert!(f.iter().all(|x| x.is_finite() && *x > 0.0));
+    assert!(f.windows(2).all(|w| w[0] <= w[1]));
 }

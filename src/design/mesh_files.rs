@@ -18,7 +18,10 @@
 //!   material, part). It becomes one entry of the design's shell patches, numbered after the
 //!   patches the design lists itself, in the order of `mesh_files` and their `shells`; that index
 //!   is what `loads.pressures[].shell` and `prestress.shells[].shell` name. Its 4-node
-//!   quadrangles become MITC4 shells, each with its own normal (the node order Gmsh gives it).
+//!   quadrangles become MITC4 shells and its 3-node triangles DKT shells
+//!   ([`crate::element::shell_triangle`]), each with its own normal (from the node order Gmsh
+//!   gives it): pressures act along each element's normal, explicit membrane prestress in axes
+//!   with e₁ the global x axis projected on each element ([`super::prestress::imported_axes`]).
 //! - Each `beams` entry maps a physical curve group of 2-node lines to a beam property (section,
 //!   material, part, orientation of the section's local z; default as for beam lines, per
 //!   element). It becomes one beam line, numbered after the design's own.
@@ -89,6 +92,11 @@ pub struct MeshFile {
     #[serde(skip)]
     #[schemars(skip)]
     pub loaded: Option<Arc<ImportedMesh>>,
+    /// A design point whose node takes a mesh node that falls on several coincident nodes
+    /// (an actuator's wing at D, where the rocker and the ground pivot meet).
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub attach_point: Option<usize>,
 }
 
 fn one() -> f64 {
@@ -175,6 +183,8 @@ pub struct ImportedMesh {
     pub triangles: Vec<Vec<Imported<3>>>,
     /// Per `beams` entry: its 2-node lines.
     pub lines: Vec<Vec<Imported<2>>>,
+    /// Per `beams` entry: its `orientation` turned with the mesh (global axes).
+    pub beam_orientations: Vec<Option<[f64; 3]>>,
     /// Every physical group: name → its nodes (ascending, indices into `nodes`).
     pub groups: BTreeMap<String, Vec<usize>>,
     /// Plausible-but-suspicious findings.
@@ -209,7 +219,7 @@ impl Design {
         self.beams.get(l).is_some_and(|b| b.points[0] == IMPORTED)
     }
 
-    /// Warnings gathered while importing the mesh files.
+    /// Warnings gathered while importing the mesh files (an actuator's wing mesh included).
     pub fn import_warnings(&self) -> Vec<String> {
         self.mesh_files
             .iter()
@@ -239,32 +249,52 @@ impl Design {
                 ));
             }
         }
-        let mut owner: BTreeMap<String, usize> = BTreeMap::new();
-        for i in 0..self.mesh_files.len() {
-            let path = base.join(&self.mesh_files[i].file);
+        let mut owner: BTreeMap<String, String> = BTreeMap::new();
+        let wing = self
+            .actuator
+            .as_ref()
+            .and_then(|a| a.wing.mesh.clone())
+            .map(|m| ("actuator.wing.mesh".to_string(), m));
+        let entries: Vec<(String, MeshFile)> = self
+            .mesh_files
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (format!("mesh_files[{i}]"), m.clone()))
+            .chain(wing)
+            .collect();
+        let mut loaded = Vec::with_capacity(entries.len());
+        for (key, spec) in &entries {
+            let path = base.join(&spec.file);
             let shown = path.display().to_string();
-            let key = format!("mesh_files[{i}]");
-            if self.mesh_files[i].file.trim().is_empty() {
+            if spec.file.trim().is_empty() {
                 return Err(Error::invalid(file, format!("{key}.file"), "is empty"));
             }
             let bytes = std::fs::read(&path).map_err(|e| {
                 Error::invalid(file, format!("{key}.file"), format!("cannot read {shown}: {e}"))
             })?;
             let msh = gmsh::parse(&bytes, &shown)?;
-            let imported = import(self, &self.mesh_files[i], &msh, &shown, file, &key)?;
+            let imported = import(self, spec, &msh, &shown, file, key)?;
             for name in imported.groups.keys() {
-                if let Some(&other) = owner.get(name) {
+                if let Some(other) = owner.get(name) {
                     return Err(Error::invalid(
                         file,
                         key.clone(),
                         format!(
-                            "{shown} defines the physical group {name:?}, which mesh_files[{other}] defines too: group names are global across the design's mesh files"
+                            "{shown} defines the physical group {name:?}, which {other} defines too: group names are global across the design's mesh files"
                         ),
                     ));
                 }
-                owner.insert(name.clone(), i);
+                owner.insert(name.clone(), key.clone());
             }
-            self.mesh_files[i].loaded = Some(Arc::new(imported));
+            loaded.push(Arc::new(imported));
+        }
+        let n = self.mesh_files.len();
+        for (i, m) in loaded.into_iter().enumerate() {
+            if i < n {
+                self.mesh_files[i].loaded = Some(m);
+            } else if let Some(w) = self.actuator.as_mut().and_then(|a| a.wing.mesh.as_mut()) {
+                w.loaded = Some(m);
+            }
         }
         self.attach_imported();
         Ok(())
@@ -285,16 +315,19 @@ impl Design {
                     thickness: g.thickness,
                     material: g.material.clone(),
                     elements: [1, 1],
+                    triangles: false,
+                    diagonals: None,
                     part: g.part.clone(),
                 });
             }
-            for g in &m.beams {
+            let placed = m.loaded.as_ref().expect("loaded");
+            for (j, g) in m.beams.iter().enumerate() {
                 self.beams.push(BeamLine {
                     points: [IMPORTED; 2],
                     section: g.section.clone(),
                     material: g.material.clone(),
                     elements: 1,
-                    orientation: g.orientation,
+                    orientation: placed.beam_orientations.get(j).copied().flatten(),
                     part: g.part.clone(),
                 });
             }
@@ -439,6 +472,7 @@ fn import(
     let mut quads = Vec::new();
     let mut triangles = Vec::new();
     let mut lines = Vec::new();
+    let mut beam_orientations = Vec::new();
     let mut worst_warp = (0.0, 0u64);
     for (j, g) in spec.shells.iter().enumerate() {
         let path = format!("{key}.shells[{j}]");
@@ -493,18 +527,6 @@ fn import(
                 ),
             ));
         }
-        if let Some(first) = t.first() {
-            return Err(Error::invalid(
-                file,
-                format!("{path}.group"),
-                format!(
-                    "the group {:?} of {shown} holds {} 3-node triangles (e.g. element {}); triangle shells are not available in this build: mesh the surface into quadrangles (Gmsh: Mesh.RecombineAll = 1)",
-                    g.group,
-                    t.len(),
-                    first.tag
-                ),
-            ));
-        }
         quads.push(q);
         triangles.push(t);
     }
@@ -528,10 +550,12 @@ fn import(
                         format!("must be a finite non-zero direction, found {o:?}"),
                     ));
                 }
-                Some(v.normalize())
+                // Turned with the mesh (the translation does not move a direction).
+                Some((transform.apply(v) - transform.apply(Vector3::zeros())).normalize())
             }
             None => None,
         };
+        beam_orientations.push(orientation.map(|o| [o.x, o.y, o.z]));
         let Some(list) = members.get(g.group.as_str()) else {
             return Err(Error::invalid(
                 file,
@@ -600,7 +624,7 @@ fn import(
             crate::element::shell::WARPING_LIMIT
         ));
     }
-    topology_warnings(&quads, &lines, nodes.len(), shown, &mut warnings);
+    topology_warnings(&quads, &triangles, &lines, nodes.len(), shown, &mut warnings);
     if spec.scale == 1.0 && diagonal > PLAUSIBLE_SIZE_M[1] {
         warnings.push(format!(
             "{shown}: the mesh spans {diagonal:.4} m, far larger than a flapping-wing structure: a mesh drawn in millimetres needs \"scale\": 0.001"
@@ -632,9 +656,46 @@ fn import(
         quads,
         triangles,
         lines,
+        beam_orientations,
         groups,
         warnings,
     })
+}
+
+/// An actuator's meshed wing ([`super::actuator::Wing::mesh`]) placed in the wing frame: the
+/// mesh's x along `span` (unit, outward along the spar), y along `aft` (unit, chordwise), z
+/// along `span × aft`, its origin at `root` (the rocker's pivot D). The file must have been
+/// loaded with the design. A mesh node at the origin attaches to design point `root_point`
+/// (the rocker's node at D) even where other points share the place.
+pub fn place_in_wing_frame(
+    spec: &MeshFile,
+    root_point: usize,
+    root: Vector3<f64>,
+    span: Vector3<f64>,
+    aft: Vector3<f64>,
+    file: &str,
+) -> Result<MeshFile, Error> {
+    let Some(loaded) = &spec.loaded else {
+        return Err(Error::invalid(
+            file,
+            "actuator.wing.mesh",
+            "the wing mesh was not read with the design (load the design from its file)",
+        ));
+    };
+    let normal = span.cross(&aft);
+    let turn = |x: &Vector3<f64>| span * x.x + aft * x.y + normal * x.z;
+    let mut placed = (**loaded).clone();
+    for x in placed.nodes.iter_mut() {
+        *x = root + turn(x);
+    }
+    for o in placed.beam_orientations.iter_mut().flatten() {
+        let v = turn(&Vector3::from(*o));
+        *o = [v.x, v.y, v.z];
+    }
+    let mut out = spec.clone();
+    out.loaded = Some(Arc::new(placed));
+    out.attach_point = Some(root_point);
+    Ok(out)
 }
 
 fn material(design: &Design, file: &str, path: &str, name: &str) -> Result<(), Error> {
@@ -773,6 +834,7 @@ fn check_triangle(nodes: &[Vector3<f64>], t: [usize; 3], tol: f64) -> Result<(),
 /// Orientation flips and non-manifold edges of the shells, and disconnected pieces.
 fn topology_warnings(
     quads: &[Vec<Imported<4>>],
+    triangles: &[Vec<Imported<3>>],
     lines: &[Vec<Imported<2>>],
     n_nodes: usize,
     shown: &str,
@@ -780,13 +842,19 @@ fn topology_warnings(
 ) {
     // Directed edge → elements using it in that direction.
     let mut edges: BTreeMap<(usize, usize), Vec<(bool, u64)>> = BTreeMap::new();
-    for e in quads.iter().flatten() {
-        for k in 0..4 {
-            let (a, b) = (e.nodes[k], e.nodes[(k + 1) % 4]);
+    let shells = quads
+        .iter()
+        .flatten()
+        .map(|e| (&e.nodes[..], e.tag))
+        .chain(triangles.iter().flatten().map(|e| (&e.nodes[..], e.tag)));
+    for (nodes, tag) in shells.clone() {
+        let n = nodes.len();
+        for k in 0..n {
+            let (a, b) = (nodes[k], nodes[(k + 1) % n]);
             edges
                 .entry((a.min(b), a.max(b)))
                 .or_default()
-                .push((a < b, e.tag));
+                .push((a < b, tag));
         }
     }
     let mut flipped = None;
@@ -830,8 +898,8 @@ fn topology_warnings(
             }
         }
     };
-    for e in quads.iter().flatten() {
-        join(&e.nodes, &mut parent);
+    for (nodes, _) in shells {
+        join(nodes, &mut parent);
     }
     for e in lines.iter().flatten() {
         join(&e.nodes, &mut parent);

@@ -1,4 +1,5 @@
-//! Geometry → mesh: beam lines into 2-node elements, shell patches into grids of 4-node quads.
+//! Geometry → mesh: beam lines into 2-node elements, shell patches into grids of 4-node quads
+//! (or, with `"triangles": true`, of 3-node triangles, two per grid cell).
 //!
 //! Every design point used by a feature becomes one mesh node. Nodes generated inside beam lines
 //! and on or inside shell patches are merged with any node within the coincidence tolerance
@@ -9,7 +10,10 @@
 //! silently welding them or leaving them apart would both surprise someone.
 //!
 //! A shell patch is mapped bilinearly from its corners, so skewed and tapered planar
-//! quadrilaterals give straight-sided grids with matching edge nodes.
+//! quadrilaterals give straight-sided grids with matching edge nodes. A triangle patch uses the
+//! same grid nodes and splits each cell along a diagonal ([`crate::design::ShellPatch`]
+//! documents the pattern), so a quad patch and a triangle patch with matching divisions along
+//! a shared edge are connected.
 //!
 //! Imported meshes ([`crate::design::mesh_files`]) come last: each node of an imported element
 //! merges with the node already within the tolerance (a design point, a generated node, a node
@@ -23,7 +27,7 @@ use std::collections::{BTreeMap, HashMap};
 use nalgebra::Vector3;
 
 use crate::design::mesh_files::IMPORTED;
-use crate::design::{Design, Joint, NodeSelector};
+use crate::design::{Design, Diagonals, Joint, NodeSelector};
 use crate::error::Error;
 
 /// A 2-node beam element of the mesh.
@@ -46,6 +50,15 @@ pub struct ShellRecord {
     pub patch: usize,
 }
 
+/// A 3-node shell element of the mesh (a [`crate::element::shell_triangle`] element).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TriangleRecord {
+    /// Mesh node indices, counter-clockwise about the shell normal.
+    pub nodes: [usize; 3],
+    /// Index of the design's shell patch that carries its thickness, material and part.
+    pub patch: usize,
+}
+
 /// The meshed geometry of a design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
@@ -55,8 +68,10 @@ pub struct Mesh {
     pub point_nodes: Vec<Option<usize>>,
     /// Beam elements.
     pub beams: Vec<BeamRecord>,
-    /// Shell elements.
+    /// 4-node shell elements.
     pub shells: Vec<ShellRecord>,
+    /// 3-node shell elements.
+    pub triangles: Vec<TriangleRecord>,
     /// Coincidence tolerance used for merging, m.
     pub tolerance: f64,
     /// The physical groups of imported meshes: name → mesh nodes (ascending). Nodes of a group
@@ -303,6 +318,7 @@ impl Mesh {
         }
 
         let mut shells = Vec::new();
+        let mut triangles = Vec::new();
         for (si, patch) in design.shells.iter().enumerate() {
             if patch.points[0] == IMPORTED {
                 continue;
@@ -335,8 +351,21 @@ impl Mesh {
             for j in 0..m {
                 for i in 0..n {
                     let at = |i: usize, j: usize| grid[j * (n + 1) + i];
-                    let nodes = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
-                    shells.push(ShellRecord { nodes, patch: si });
+                    let [a, b, c, d] = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+                    if !patch.triangles {
+                        shells.push(ShellRecord {
+                            nodes: [a, b, c, d],
+                            patch: si,
+                        });
+                        continue;
+                    }
+                    let flip = patch.diagonals == Some(Diagonals::Alternating) && (i + j) % 2 == 1;
+                    let pair = if flip {
+                        [[a, b, d], [b, c, d]]
+                    } else {
+                        [[a, b, c], [a, c, d]]
+                    };
+                    triangles.extend(pair.map(|nodes| TriangleRecord { nodes, patch: si }));
                 }
             }
         }
@@ -358,8 +387,13 @@ impl Mesh {
             };
             let path = format!("mesh_files[{i}]");
             let mut map = vec![None; im.nodes.len()];
+            let attach = m.attach_point.and_then(|p| point_nodes.get(p).copied().flatten());
             for k in im.element_nodes() {
-                map[k] = Some(generated(&mut table, &mut node_point, im.nodes[k], &path)?);
+                let near = table.near(&im.nodes[k]);
+                map[k] = Some(match attach {
+                    Some(a) if near.len() > 1 && near.contains(&a) => a,
+                    _ => generated(&mut table, &mut node_point, im.nodes[k], &path)?,
+                });
             }
             for (name, list) in &im.groups {
                 let mut ns: Vec<usize> = list.iter().filter_map(|&k| map[k]).collect();
@@ -375,6 +409,12 @@ impl Mesh {
             for q in &im.quads[j] {
                 shells.push(ShellRecord {
                     nodes: q.nodes.map(|k| node(i, k)),
+                    patch,
+                });
+            }
+            for t in &im.triangles[j] {
+                triangles.push(TriangleRecord {
+                    nodes: t.nodes.map(|k| node(i, k)),
                     patch,
                 });
             }
@@ -410,6 +450,7 @@ impl Mesh {
             point_nodes,
             beams,
             shells,
+            triangles,
             tolerance,
             groups,
         })
