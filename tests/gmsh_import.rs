@@ -24,7 +24,8 @@ fn repo(rel: &str) -> PathBuf {
 }
 
 const PET: &str = r#""pet": { "youngs_modulus": 4.5e9, "poisson_ratio": 0.38, "density": 1390.0 }"#;
-const STEEL: &str = r#""steel": { "youngs_modulus": 2.0e11, "poisson_ratio": 0.3, "density": 7800.0 }"#;
+const STEEL: &str =
+    r#""steel": { "youngs_modulus": 2.0e11, "poisson_ratio": 0.3, "density": 7800.0 }"#;
 
 /// A plate design importing `mesh` (relative to the fixtures) with `extra` keys in the entry.
 fn plate_import(mesh: &str, entry_extra: &str, top_extra: &str) -> String {
@@ -101,11 +102,17 @@ fn every_format_gives_the_generated_plate() {
 fn triangles_import_as_the_generated_triangle_patch() {
     // plate-tri.msh: the 4 × 4 cells split along the diagonal (x, y)–(x + h, y + h), the
     // uniform pattern of a `"triangles": true` patch: the same model (module doc).
-    let generated = PLATE_GENERATED.replace(r#""elements": [4, 4]"#, r#""elements": [4, 4], "triangles": true"#);
+    let generated = PLATE_GENERATED.replace(
+        r#""elements": [4, 4]"#,
+        r#""elements": [4, 4], "triangles": true"#,
+    );
     let reference = frequencies(&Design::from_json_str(&generated, "generated.json").unwrap());
     let d = load(&plate_import("plate-tri.msh", "", ""));
     let m = Mesh::generate(&d, "design.json").unwrap();
-    assert_eq!((m.nodes.len(), m.shells.len(), m.triangles.len()), (25, 0, 32));
+    assert_eq!(
+        (m.nodes.len(), m.shells.len(), m.triangles.len()),
+        (25, 0, 32)
+    );
     assert_close(&frequencies(&d), &reference, 1e-8, "triangle plate");
 }
 
@@ -123,7 +130,11 @@ fn transform_is_a_rigid_placement() {
     let m = Mesh::generate(&d, "design.json").unwrap();
     // Node 3 of the file (tip, (0.1, 0.1, 0)) goes to R_z R_y R_x x + t.
     let tip = m.nodes[m.groups["tip"][0]];
-    let (a, b, c) = (30f64.to_radians(), (-20f64).to_radians(), 75f64.to_radians());
+    let (a, b, c) = (
+        30f64.to_radians(),
+        (-20f64).to_radians(),
+        75f64.to_radians(),
+    );
     let rx = nalgebra::Rotation3::from_euler_angles(a, 0.0, 0.0);
     let ry = nalgebra::Rotation3::from_euler_angles(0.0, b, 0.0);
     let rz = nalgebra::Rotation3::from_euler_angles(0.0, 0.0, c);
@@ -133,9 +144,16 @@ fn transform_is_a_rigid_placement() {
     assert_close(&frequencies(&d), &reference, 1e-8, "rotated plate");
     // Scale: a plate drawn 1000 times larger with scale 0.001 is the same plate.
     let dir = tempfile::tempdir().unwrap();
-    let big = scale_v22_coordinates(&std::fs::read_to_string(fixtures().join("plate-v22.msh")).unwrap(), 1000.0);
+    let big = scale_v22_coordinates(
+        &std::fs::read_to_string(fixtures().join("plate-v22.msh")).unwrap(),
+        1000.0,
+    );
     std::fs::write(dir.path().join("mm.msh"), big).unwrap();
-    let d = load_in(dir.path(), &plate_import("mm.msh", r#", "scale": 0.001"#, "")).unwrap();
+    let d = load_in(
+        dir.path(),
+        &plate_import("mm.msh", r#", "scale": 0.001"#, ""),
+    )
+    .unwrap();
     assert_close(&frequencies(&d), &reference, 1e-8, "scaled plate");
 }
 
@@ -157,7 +175,10 @@ fn scale_v22_coordinates(text: &str, k: f64) -> String {
             out.push_str(line);
         } else if in_nodes {
             let f: Vec<&str> = line.split_whitespace().collect();
-            let c: Vec<f64> = f[1..].iter().map(|v| v.parse::<f64>().unwrap() * k).collect();
+            let c: Vec<f64> = f[1..]
+                .iter()
+                .map(|v| v.parse::<f64>().unwrap() * k)
+                .collect();
             out.push_str(&format!("{} {} {} {}", f[0], c[0], c[1], c[2]));
         } else {
             out.push_str(line);
@@ -204,7 +225,9 @@ fn nodes_merge_with_design_points_beams_and_other_meshes() {
     assert_eq!(m.shells.len(), 32);
     let corner = m.point_nodes[0].unwrap();
     assert_eq!(m.groups["tip"], vec![corner]);
-    assert!(m.groups["edge"].iter().all(|n| m.groups["clamp2"].contains(n)));
+    assert!(m.groups["edge"]
+        .iter()
+        .all(|n| m.groups["clamp2"].contains(n)));
     assert!(m.beams.iter().any(|b| b.nodes.contains(&corner)));
 }
 
@@ -238,7 +261,10 @@ fn beams_from_line_groups_and_the_rectangular_wing_matches_the_generated_one() {
     let g = Design::from_json_str(&generated, "generated.json").unwrap();
     let i = load_in(&repo("cases"), &imported).unwrap();
     let mi = Mesh::generate(&i, "design.json").unwrap();
-    assert_eq!((mi.nodes.len(), mi.shells.len(), mi.beams.len()), (175, 144, 24));
+    assert_eq!(
+        (mi.nodes.len(), mi.shells.len(), mi.beams.len()),
+        (175, 144, 24)
+    );
     let (fg, fi) = (frequencies(&g), frequencies(&i));
     println!("rectangular wing: generated {fg:?}\n                  imported  {fi:?}");
     assert_close(&fi, &fg, 1e-8, "rect wing");
@@ -258,13 +284,22 @@ fn group_names_are_global_and_checked() {
     assert!(e.contains("mesh_files[1]") && e.contains("global"), "{e}");
     let e = load_in(
         &fixtures(),
-        &plate_import("plate.msh", "", "")
-            .replace(r#""group": "clamp""#, r#""group": "nowhere""#),
+        &plate_import("plate.msh", "", "").replace(r#""group": "clamp""#, r#""group": "nowhere""#),
     )
     .unwrap_err();
-    assert!(e.contains("supports[0].at.group") && e.contains("nowhere"), "{e}");
-    let e = load_in(&fixtures(), &plate_import("plate.msh", "", "").replace(r#""group": "plate""#, r#""group": "wing""#)).unwrap_err();
-    assert!(e.contains("mesh_files[0].shells[0].group") && e.contains("\"plate\""), "{e}");
+    assert!(
+        e.contains("supports[0].at.group") && e.contains("nowhere"),
+        "{e}"
+    );
+    let e = load_in(
+        &fixtures(),
+        &plate_import("plate.msh", "", "").replace(r#""group": "plate""#, r#""group": "wing""#),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("mesh_files[0].shells[0].group") && e.contains("\"plate\""),
+        "{e}"
+    );
 }
 
 /// Loads `design` (a plate import of `mesh.msh`) with the mesh text `msh` in a temporary
@@ -304,7 +339,8 @@ fn sheet_design(entry_extra: &str) -> String {
     )
 }
 
-const SHEETS: &str = r#", "shells": [ { "group": "sheet", "thickness": 0.002, "material": "steel" } ]"#;
+const SHEETS: &str =
+    r#", "shells": [ { "group": "sheet", "thickness": 0.002, "material": "steel" } ]"#;
 
 /// Two unit-square quadrangles side by side, a line along y = 0 and a point group at node 1.
 fn two_quads() -> Vec<(u64, [f64; 3])> {
@@ -318,7 +354,10 @@ fn two_quads() -> Vec<(u64, [f64; 3])> {
     ]
 }
 
-fn sheet_elements() -> Vec<(u64, i32, i32, &'static [u64])> {
+/// An MSH 2.2 element: tag, Gmsh type, physical group, nodes.
+type Element = (u64, i32, i32, &'static [u64]);
+
+fn sheet_elements() -> Vec<Element> {
     vec![
         (1, 3, 1, &[1, 2, 3, 4]),
         (2, 3, 1, &[2, 5, 6, 3]),
@@ -330,7 +369,11 @@ fn sheet_elements() -> Vec<(u64, i32, i32, &'static [u64])> {
 
 #[test]
 fn a_clean_sheet_loads_without_warnings() {
-    let w = with_mesh(&msh22(&two_quads(), &sheet_elements()), &sheet_design(SHEETS)).unwrap();
+    let w = with_mesh(
+        &msh22(&two_quads(), &sheet_elements()),
+        &sheet_design(SHEETS),
+    )
+    .unwrap();
     assert!(w.is_empty(), "{w:?}");
 }
 
@@ -373,11 +416,21 @@ fn entry_errors_name_the_design_file_and_key() {
         translate: [f64::NAN, 0.0, 0.0],
         rotate_deg: [0.0; 3],
     });
-    let e = d.import_mesh_files(dir.path(), "design.json").unwrap_err().to_string();
+    let e = d
+        .import_mesh_files(dir.path(), "design.json")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("mesh_files[0].transform.translate"), "{e}");
     // A missing file names the key and the path.
-    let e = load_in(dir.path(), &sheet_design(SHEETS).replace("mesh.msh", "absent.msh")).unwrap_err();
-    assert!(e.contains("mesh_files[0].file") && e.contains("absent.msh"), "{e}");
+    let e = load_in(
+        dir.path(),
+        &sheet_design(SHEETS).replace("mesh.msh", "absent.msh"),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("mesh_files[0].file") && e.contains("absent.msh"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -393,12 +446,21 @@ fn element_errors_name_the_mesh_file_and_element() {
     missing_node[1] = (2, 3, 1, &[2, 5, 6, 9]);
     let mut second_order = sheet_elements();
     second_order[2] = (3, 8, 2, &[1, 2, 3]);
-    let cases: Vec<(Vec<(u64, i32, i32, &[u64])>, &[&str])> = vec![
+    let cases: Vec<(Vec<Element>, &[&str])> = vec![
         (bow_tie, &["mesh.msh: element 2", "inverted"]),
         (degenerate, &["mesh.msh: element 2", "degenerate"]),
-        (duplicate_tag, &["mesh.msh: $Elements: element 1", "used twice"]),
+        (
+            duplicate_tag,
+            &["mesh.msh: $Elements: element 1", "used twice"],
+        ),
         (missing_node, &["mesh.msh: $Elements: element 2", "node 9"]),
-        (second_order, &["mesh.msh: element 3", "3-node second-order line (Gmsh type 8)"]),
+        (
+            second_order,
+            &[
+                "mesh.msh: element 3",
+                "3-node second-order line (Gmsh type 8)",
+            ],
+        ),
     ];
     for (elements, expect) in cases {
         let e = with_mesh(&msh22(&nodes, &elements), &sheet_design(SHEETS)).unwrap_err();
@@ -408,10 +470,17 @@ fn element_errors_name_the_mesh_file_and_element() {
     }
     // A real second-order Gmsh mesh (9-node quadrangles).
     let e = load_in(&fixtures(), &plate_import("plate-order2.msh", "", "")).unwrap_err();
-    assert!(e.contains("plate-order2.msh: element") && e.contains("second-order") && e.contains("(Gmsh type"), "{e}");
+    assert!(
+        e.contains("plate-order2.msh: element")
+            && e.contains("second-order")
+            && e.contains("(Gmsh type"),
+        "{e}"
+    );
     // No physical group at all.
-    let bare = msh22(&nodes, &sheet_elements())
-        .replace("$PhysicalNames\n3\n2 1 \"sheet\"\n1 2 \"line\"\n0 3 \"pin\"\n$EndPhysicalNames\n", "");
+    let bare = msh22(&nodes, &sheet_elements()).replace(
+        "$PhysicalNames\n3\n2 1 \"sheet\"\n1 2 \"line\"\n0 3 \"pin\"\n$EndPhysicalNames\n",
+        "",
+    );
     let bare: String = bare
         .lines()
         .map(|l| {
@@ -440,14 +509,21 @@ fn suspicious_meshes_warn() {
     let mut elements = sheet_elements();
     elements[1] = (2, 3, 1, &[2, 5, 6, 7]);
     let w = with_mesh(&msh22(&nodes, &elements), &sheet_design(SHEETS)).unwrap();
-    assert!(w.iter().any(|w| w.contains("1 duplicate node(s) merged") && w.contains("node 7 onto node 3")), "{w:?}");
+    assert!(
+        w.iter()
+            .any(|w| w.contains("1 duplicate node(s) merged") && w.contains("node 7 onto node 3")),
+        "{w:?}"
+    );
     // Disconnected: the second quadrangle moved away.
     let mut apart = two_quads();
     apart.extend([(7, [0.3, 0.0, 0.0]), (8, [0.3, 0.1, 0.0])]);
     let mut elements = sheet_elements();
     elements[1] = (2, 3, 1, &[7, 5, 6, 8]);
     let w = with_mesh(&msh22(&apart, &elements), &sheet_design(SHEETS)).unwrap();
-    assert!(w.iter().any(|w| w.contains("2 disconnected pieces")), "{w:?}");
+    assert!(
+        w.iter().any(|w| w.contains("2 disconnected pieces")),
+        "{w:?}"
+    );
     // Warped: node 6 lifted by h; a quadrangle with one corner lifted by h has its corners ±h/4
     // off the mean plane, so a warping of h/4 over the 0.1 m edge: 0.0075 for 3 mm (below the
     // 0.01 threshold), 0.02 for 8 mm (warned).
@@ -455,7 +531,12 @@ fn suspicious_meshes_warn() {
         let mut warped = two_quads();
         warped[5].1[2] = lift;
         let w = with_mesh(&msh22(&warped, &sheet_elements()), &sheet_design(SHEETS)).unwrap();
-        assert_eq!(w.iter().any(|w| w.contains("far from planar") && w.contains("element 2")), warns, "{lift}: {w:?}");
+        assert_eq!(
+            w.iter()
+                .any(|w| w.contains("far from planar") && w.contains("element 2")),
+            warns,
+            "{lift}: {w:?}"
+        );
     }
     // Orientation flip: the second quadrangle listed clockwise.
     let mut elements = sheet_elements();
@@ -463,7 +544,10 @@ fn suspicious_meshes_warn() {
     let w = with_mesh(&msh22(&two_quads(), &elements), &sheet_design(SHEETS)).unwrap();
     assert!(w.iter().any(|w| w.contains("face opposite ways")), "{w:?}");
     // Unit slip: drawn in mm, no scale.
-    let mm: Vec<(u64, [f64; 3])> = two_quads().into_iter().map(|(t, x)| (t, x.map(|c| c * 1000.0))).collect();
+    let mm: Vec<(u64, [f64; 3])> = two_quads()
+        .into_iter()
+        .map(|(t, x)| (t, x.map(|c| c * 1000.0)))
+        .collect();
     let w = with_mesh(&msh22(&mm, &sheet_elements()), &sheet_design(SHEETS)).unwrap();
     assert!(w.iter().any(|w| w.contains("\"scale\": 0.001")), "{w:?}");
 }
@@ -481,14 +565,21 @@ fn line_groups_not_under_beams_are_node_sets_and_beams_come_from_lines() {
     assert_eq!((m.nodes.len(), m.shells.len(), m.beams.len()), (6, 2, 2));
     // Default orientation for a line along x: global z.
     assert_eq!(m.beams[0].orientation, nalgebra::Vector3::z());
-    let d = load_in(dir.path(), &sheet_design(SHEETS).replace(r#""group": "pin""#, r#""group": "line""#)).unwrap();
+    let d = load_in(
+        dir.path(),
+        &sheet_design(SHEETS).replace(r#""group": "pin""#, r#""group": "line""#),
+    )
+    .unwrap();
     let m = Mesh::generate(&d, "design.json").unwrap();
     assert_eq!(m.groups["line"].len(), 3);
     assert!(m.beams.is_empty());
     // Serialising the design writes the mesh_files entry, not the patches it expanded into.
     let text: serde_json::Value = serde_json::to_value(&d).unwrap();
     assert_eq!(text["shells"], serde_json::json!([]), "{text}");
-    assert_eq!(text["mesh_files"][0]["shells"][0]["group"], "sheet", "{text}");
+    assert_eq!(
+        text["mesh_files"][0]["shells"][0]["group"], "sheet",
+        "{text}"
+    );
 }
 
 #[test]
@@ -501,13 +592,21 @@ fn export_writes_imported_meshes() {
     let deck_g = flapmodal::export::write_inp(&g, &mg, 6, "generated.json").unwrap();
     let shells = |deck: &str| {
         let start = deck.find("*ELEMENT, TYPE=S4").expect("shell block");
-        deck[start..].lines().skip(1).take_while(|l| !l.starts_with('*')).count()
+        deck[start..]
+            .lines()
+            .skip(1)
+            .take_while(|l| !l.starts_with('*'))
+            .count()
     };
     assert_eq!(shells(&deck), 16);
     assert_eq!(shells(&deck), shells(&deck_g));
     let fixed = |deck: &str| {
         let start = deck.find("*BOUNDARY").expect("boundary block");
-        deck[start..].lines().skip(1).take_while(|l| !l.starts_with('*')).count()
+        deck[start..]
+            .lines()
+            .skip(1)
+            .take_while(|l| !l.starts_with('*'))
+            .count()
     };
     assert_eq!(fixed(&deck), fixed(&deck_g));
 }
@@ -515,15 +614,25 @@ fn export_writes_imported_meshes() {
 #[test]
 fn shipped_meshes_regenerate_with_gmsh() {
     let Ok(out) = std::process::Command::new("gmsh").arg("--version").output() else {
-        println!("gmsh is not installed (Debian: apt-get install -y gmsh): regeneration not checked");
+        println!(
+            "gmsh is not installed (Debian: apt-get install -y gmsh): regeneration not checked"
+        );
         return;
     };
     println!("gmsh {}", String::from_utf8_lossy(&out.stderr).trim());
     let dir = tempfile::tempdir().unwrap();
     for (geo, args, msh) in [
         ("meshes/rect-wing.geo", vec![], "meshes/rect-wing.msh"),
-        ("meshes/bird-wing.geo", vec!["-setnumber", "lc", "24"], "meshes/bird-wing-coarse.msh"),
-        ("meshes/bird-wing.geo", vec!["-setnumber", "lc", "12"], "meshes/bird-wing-fine.msh"),
+        (
+            "meshes/bird-wing.geo",
+            vec!["-setnumber", "lc", "24"],
+            "meshes/bird-wing-coarse.msh",
+        ),
+        (
+            "meshes/bird-wing.geo",
+            vec!["-setnumber", "lc", "12"],
+            "meshes/bird-wing-fine.msh",
+        ),
     ] {
         let target = dir.path().join("out.msh");
         let status = std::process::Command::new("gmsh")
@@ -536,7 +645,8 @@ fn shipped_meshes_regenerate_with_gmsh() {
             .unwrap();
         assert!(status.status.success(), "{geo}");
         let parse = |p: &Path| {
-            flapmodal::mesh::gmsh::parse(&std::fs::read(p).unwrap(), &p.display().to_string()).unwrap()
+            flapmodal::mesh::gmsh::parse(&std::fs::read(p).unwrap(), &p.display().to_string())
+                .unwrap()
         };
         let (fresh, shipped) = (parse(&target), parse(&repo(msh)));
         assert_eq!(fresh.elements.len(), shipped.elements.len(), "{msh}");

@@ -336,8 +336,14 @@ impl Design {
         };
         // Imported mesh files are not generated: they stay, in global axes.
         let has_features = !(self.points.is_empty()
-            && self.beams.iter().all(|b| b.points[0] == super::mesh_files::IMPORTED)
-            && self.shells.iter().all(|s| s.points[0] == super::mesh_files::IMPORTED)
+            && self
+                .beams
+                .iter()
+                .all(|b| b.points[0] == super::mesh_files::IMPORTED)
+            && self
+                .shells
+                .iter()
+                .all(|s| s.points[0] == super::mesh_files::IMPORTED)
             && self.point_masses.is_empty()
             && self.springs.is_empty()
             && self.rigid_links.is_empty()
@@ -761,12 +767,7 @@ impl Design {
             beams.truncate(beams_before_wing);
             shells.clear();
             mesh_files.push(super::mesh_files::place_in_wing_frame(
-                wing_mesh,
-                rocker_d,
-                dv,
-                outward,
-                x_aft,
-                file,
+                wing_mesh, rocker_d, dv, outward, x_aft, file,
             )?);
         }
 

@@ -161,6 +161,9 @@ pub struct BeamGroup {
     pub orientation: Option<[f64; 3]>,
 }
 
+/// (mesh file, entry) of an imported shell patch or beam line.
+pub(crate) type Source = (usize, usize);
+
 /// An element of an imported mesh: its nodes (indices into [`ImportedMesh::nodes`]) and Gmsh tag.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Imported<const N: usize> {
@@ -270,7 +273,11 @@ impl Design {
                 return Err(Error::invalid(file, format!("{key}.file"), "is empty"));
             }
             let bytes = std::fs::read(&path).map_err(|e| {
-                Error::invalid(file, format!("{key}.file"), format!("cannot read {shown}: {e}"))
+                Error::invalid(
+                    file,
+                    format!("{key}.file"),
+                    format!("cannot read {shown}: {e}"),
+                )
             })?;
             let msh = gmsh::parse(&bytes, &shown)?;
             let imported = import(self, spec, &msh, &shown, file, key)?;
@@ -335,7 +342,7 @@ impl Design {
     }
 
     /// For each imported patch or line, in design order: (mesh file, entry).
-    pub(crate) fn imported_sources(&self) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+    pub(crate) fn imported_sources(&self) -> (Vec<Source>, Vec<Source>) {
         let mut shells = Vec::new();
         let mut beams = Vec::new();
         for (i, m) in self.mesh_files.iter().enumerate() {
@@ -418,7 +425,8 @@ fn import(
     };
     let known = || {
         if group_names.is_empty() {
-            "the file defines no physical group (Gmsh: Physical Surface / Physical Curve)".to_string()
+            "the file defines no physical group (Gmsh: Physical Surface / Physical Curve)"
+                .to_string()
         } else {
             format!("the file's physical groups are {group_names:?}")
         }
@@ -427,12 +435,17 @@ fn import(
     let mut members: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
     for (e, el) in msh.elements.iter().enumerate() {
         for &g in &el.groups {
-            members.entry(msh.groups[g].name.as_str()).or_default().push(e);
+            members
+                .entry(msh.groups[g].name.as_str())
+                .or_default()
+                .push(e);
         }
     }
     // Every element the design reaches must be of a type the import knows.
     for el in &msh.elements {
-        if !el.groups.is_empty() && ![gmsh::POINT, gmsh::LINE2, gmsh::TRIANGLE3, gmsh::QUAD4].contains(&el.kind) {
+        if !el.groups.is_empty()
+            && ![gmsh::POINT, gmsh::LINE2, gmsh::TRIANGLE3, gmsh::QUAD4].contains(&el.kind)
+        {
             let name = gmsh::element_type(el.kind).map_or("unknown", |t| t.1);
             return Err(Error::invalid(
                 shown,
@@ -476,7 +489,10 @@ fn import(
     let mut worst_warp = (0.0, 0u64);
     for (j, g) in spec.shells.iter().enumerate() {
         let path = format!("{key}.shells[{j}]");
-        if !(g.thickness.is_finite() && g.thickness > 0.0 && g.thickness <= super::validate::MAX_LENGTH) {
+        if !(g.thickness.is_finite()
+            && g.thickness > 0.0
+            && g.thickness <= super::validate::MAX_LENGTH)
+        {
             return Err(Error::invalid(
                 file,
                 format!("{path}.thickness"),
@@ -499,20 +515,24 @@ fn import(
             match el.kind {
                 gmsh::QUAD4 => {
                     let nodes4 = [ns[0], ns[1], ns[2], ns[3]];
-                    let warp = check_quad(&nodes, nodes4, tol).map_err(|m| {
-                        Error::invalid(shown, format!("element {}", el.tag), m)
-                    })?;
+                    let warp = check_quad(&nodes, nodes4, tol)
+                        .map_err(|m| Error::invalid(shown, format!("element {}", el.tag), m))?;
                     if warp > worst_warp.0 {
                         worst_warp = (warp, el.tag);
                     }
-                    q.push(Imported { nodes: nodes4, tag: el.tag });
+                    q.push(Imported {
+                        nodes: nodes4,
+                        tag: el.tag,
+                    });
                 }
                 gmsh::TRIANGLE3 => {
                     let nodes3 = [ns[0], ns[1], ns[2]];
-                    check_triangle(&nodes, nodes3, tol).map_err(|m| {
-                        Error::invalid(shown, format!("element {}", el.tag), m)
-                    })?;
-                    t.push(Imported { nodes: nodes3, tag: el.tag });
+                    check_triangle(&nodes, nodes3, tol)
+                        .map_err(|m| Error::invalid(shown, format!("element {}", el.tag), m))?;
+                    t.push(Imported {
+                        nodes: nodes3,
+                        tag: el.tag,
+                    });
                 }
                 _ => {}
             }
@@ -624,7 +644,14 @@ fn import(
             crate::element::shell::WARPING_LIMIT
         ));
     }
-    topology_warnings(&quads, &triangles, &lines, nodes.len(), shown, &mut warnings);
+    topology_warnings(
+        &quads,
+        &triangles,
+        &lines,
+        nodes.len(),
+        shown,
+        &mut warnings,
+    );
     if spec.scale == 1.0 && diagonal > PLAUSIBLE_SIZE_M[1] {
         warnings.push(format!(
             "{shown}: the mesh spans {diagonal:.4} m, far larger than a flapping-wing structure: a mesh drawn in millimetres needs \"scale\": 0.001"

@@ -403,11 +403,7 @@ where
 }
 
 fn authored_beams<S: serde::Serializer>(beams: &[BeamLine], s: S) -> Result<S::Ok, S::Error> {
-    s.collect_seq(
-        beams
-            .iter()
-            .filter(|b| b.points[0] != mesh_files::IMPORTED),
-    )
+    s.collect_seq(beams.iter().filter(|b| b.points[0] != mesh_files::IMPORTED))
 }
 
 fn authored_shells<S: serde::Serializer>(shells: &[ShellPatch], s: S) -> Result<S::Ok, S::Error> {

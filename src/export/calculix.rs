@@ -431,9 +431,11 @@ pub fn write_inp_step(
         // frame (exact for a straight group; ccx re-orthogonalises direction 1 against each
         // element's axis, so a curved group in one plane keeps its height along `orientation`).
         let (xa, xb) = if design.is_imported_line(li) {
-            let first = mesh.beams.iter().find(|b| b.line == li).ok_or_else(|| {
-                mesh_error(format!("imported beam line {li} has no element"))
-            })?;
+            let first = mesh
+                .beams
+                .iter()
+                .find(|b| b.line == li)
+                .ok_or_else(|| mesh_error(format!("imported beam line {li} has no element")))?;
             (mesh.nodes[first.nodes[0]], mesh.nodes[first.nodes[1]])
         } else {
             (p(0)?, p(1)?)

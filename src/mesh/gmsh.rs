@@ -214,7 +214,12 @@ pub fn parse(bytes: &[u8], file: &str) -> Result<MshMesh, Error> {
                 if v2 {
                     read_elements_v2(&mut r, &mut raw_elements, &mut element_physicals)?
                 } else {
-                    read_elements_v4(&mut r, &entity_groups, &mut raw_elements, &mut element_physicals)?
+                    read_elements_v4(
+                        &mut r,
+                        &entity_groups,
+                        &mut raw_elements,
+                        &mut element_physicals,
+                    )?
                 }
             }
             section if section.starts_with('$') && !section.starts_with("$End") => {
@@ -511,7 +516,12 @@ fn read_physical_names(
         let name = line
             .strip_prefix('"')
             .and_then(|s| s.strip_suffix('"'))
-            .ok_or_else(|| r.err(format!("a physical name must be quoted, found {:?}", truncate(line))))?;
+            .ok_or_else(|| {
+                r.err(format!(
+                    "a physical name must be quoted, found {:?}",
+                    truncate(line)
+                ))
+            })?;
         if !(0..=3).contains(&dim) {
             return Err(r.err(format!(
                 "physical group {name:?} has dimension {dim}, not 0 to 3"
@@ -632,7 +642,10 @@ fn read_elements_v4(
             return Err(r.err(format!("unknown Gmsh element type {kind}")));
         };
         let n = r.count("the number of elements in a block", nn + 1)?;
-        let tags = entity_groups.get(&(dim, entity)).cloned().unwrap_or_default();
+        let tags = entity_groups
+            .get(&(dim, entity))
+            .cloned()
+            .unwrap_or_default();
         for _ in 0..n {
             let tag = r.size("an element tag")?;
             let mut nodes = Vec::with_capacity(nn);
@@ -702,7 +715,9 @@ fn read_elements_v2(
         };
         let ntags: usize = r.ascii("the number of element tags")?;
         if ntags > 64 {
-            return Err(r.err(format!("element {tag} has {ntags} tags; at most 64 are read")));
+            return Err(r.err(format!(
+                "element {tag} has {ntags} tags; at most 64 are read"
+            )));
         }
         let mut tags = Vec::with_capacity(ntags);
         for _ in 0..ntags {
@@ -713,7 +728,12 @@ fn read_elements_v2(
             nodes.push(r.ascii::<u64>("an element's node tag")?);
         }
         // The first tag is the physical group (0: none).
-        let phys: Vec<i32> = tags.first().copied().filter(|&t| t != 0).into_iter().collect();
+        let phys: Vec<i32> = tags
+            .first()
+            .copied()
+            .filter(|&t| t != 0)
+            .into_iter()
+            .collect();
         raw.push((tag, kind, nodes));
         physicals.push((element_dim(kind), phys));
     }
@@ -742,7 +762,11 @@ mod tests {
 
     #[test]
     fn errors_name_the_file() {
-        for text in ["", "$MeshFormat\n3.0 0 8\n", "$MeshFormat\n4.1 0 3\n$EndMeshFormat\n"] {
+        for text in [
+            "",
+            "$MeshFormat\n3.0 0 8\n",
+            "$MeshFormat\n4.1 0 3\n$EndMeshFormat\n",
+        ] {
             let e = parse(text.as_bytes(), "bad.msh").unwrap_err().to_string();
             assert!(e.starts_with("bad.msh: "), "{e}");
         }

@@ -387,7 +387,9 @@ impl Mesh {
             };
             let path = format!("mesh_files[{i}]");
             let mut map = vec![None; im.nodes.len()];
-            let attach = m.attach_point.and_then(|p| point_nodes.get(p).copied().flatten());
+            let attach = m
+                .attach_point
+                .and_then(|p| point_nodes.get(p).copied().flatten());
             for k in im.element_nodes() {
                 let near = table.near(&im.nodes[k]);
                 map[k] = Some(match attach {

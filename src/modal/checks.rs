@@ -116,8 +116,12 @@ pub fn model_warnings(design: &Design, mesh: &Mesh, names: &ModelNames) -> Vec<S
     }
 
     let mut shear_dominated: Vec<usize> = Vec::new();
+    // Elements per line: `elements` for a generated line, the group's size for an imported one.
+    let mut per_line = vec![0usize; design.beams.len()];
+    for b in &mesh.beams {
+        per_line[b.line] += 1;
+    }
     for (index, b) in mesh.beams.iter().enumerate() {
-        let line = &design.beams[b.line];
         // A section that cannot be evaluated is reported by the assembly, not here.
         let Ok((py, pz)) = crate::assembly::with_beam_element(design, mesh, index, "", |el| {
             Ok(el.shear_parameters())
@@ -126,7 +130,7 @@ pub fn model_warnings(design: &Design, mesh: &Mesh, names: &ModelNames) -> Vec<S
         };
         // Φ for the whole line (L = line length): per-element Φ grows with refinement and
         // says nothing about the member.
-        let n = line.elements as f64;
+        let n = per_line[b.line] as f64;
         if py.max(pz) / (n * n) > 1.0 && !shear_dominated.contains(&b.line) {
             shear_dominated.push(b.line);
         }
