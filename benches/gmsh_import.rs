@@ -1,5 +1,5 @@
 //! Import and analysis of a large Gmsh wing: the bird-wing planform of meshes/bird-wing.geo
-//! meshed by Gmsh into about 100k 3-node triangles (`lc` 0.85 mm, no recombination), with its
+//! meshed by Gmsh into about 100k 3-node triangles (`lc` 0.8 mm, no recombination), with its
 //! spar, clamped along the root chord. Prints the wall time of the import (reading, placing
 //! and checking the MSH file: `Design::from_json_str`), of meshing (merging the nodes),
 //! assembly and the modal solve (6 modes).
@@ -17,7 +17,7 @@ fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let work = root.join("target/gmsh-bench");
     std::fs::create_dir_all(&work).unwrap();
-    let lc = std::env::var("GMSH_LC").unwrap_or_else(|_| "0.85".into());
+    let lc = std::env::var("GMSH_LC").unwrap_or_else(|_| "0.8".into());
     // The shipped source with recombination off: triangles.
     let geo = std::fs::read_to_string(root.join("meshes/bird-wing.geo"))
         .unwrap()
@@ -62,6 +62,12 @@ fn main() {
     let clock = Instant::now();
     let mesh = Mesh::generate(&design, &file).expect("mesh");
     let merge_s = clock.elapsed().as_secs_f64();
+    println!(
+        "bird wing, lc {lc} mm: {} triangles, {} spar lines, {} nodes (gmsh {gmsh_s:.2} s); import {import_s:.3} s, node merge {merge_s:.3} s",
+        mesh.triangles.len(),
+        mesh.beams.len(),
+        mesh.nodes.len(),
+    );
     let options = AnalysisOptions {
         modes: Some(6),
         ..Default::default()
@@ -71,15 +77,8 @@ fn main() {
     let total_s = clock.elapsed().as_secs_f64();
     let t = analysis.timings;
     println!(
-        "bird wing, lc {lc} mm: {} triangles, {} spar lines, {} nodes, {} DOF (gmsh {gmsh_s:.2} s)",
-        mesh.triangles.len(),
-        mesh.beams.len(),
-        mesh.nodes.len(),
-        analysis.result.dofs
-    );
-    println!(
-        "import {import_s:.3} s, node merge {merge_s:.3} s | analysis {total_s:.2} s: mesh {:.3} s, assembly {:.3} s, solve {:.3} s, post-processing {:.3} s",
-        t.mesh_s, t.assembly_s, t.solve_s, t.postprocess_s
+        "{} DOF: analysis {total_s:.2} s (mesh {:.3} s, assembly {:.3} s, solve {:.3} s, post-processing {:.3} s)",
+        analysis.result.dofs, t.mesh_s, t.assembly_s, t.solve_s, t.postprocess_s
     );
     let f: Vec<String> = analysis
         .result

@@ -711,3 +711,45 @@ fn bird_wing_case_analyses() {
     assert!(f.iter().all(|x| x.is_finite() && *x > 0.0));
     assert!(f.windows(2).all(|w| w[0] <= w[1]));
 }
+
+#[test]
+fn mutated_meshes_never_panic_and_errors_name_the_file() {
+    // The msh_import fuzz oracle on a deterministic sample: 400 single- and multi-byte edits of
+    // each shipped mesh (a xorshift sequence), read by the MSH reader.
+    let seeds = [
+        "tests/fixtures/gmsh/plate.msh",
+        "tests/fixtures/gmsh/plate-binary.msh",
+        "tests/fixtures/gmsh/plate-v22.msh",
+        "meshes/rect-wing.msh",
+    ];
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut errors = 0;
+    for seed in seeds {
+        let original = std::fs::read(repo(seed)).unwrap();
+        for _ in 0..400 {
+            let mut b = original.clone();
+            for _ in 0..(1 + next() % 4) {
+                let i = (next() as usize) % b.len();
+                match next() % 3 {
+                    0 => b[i] = (next() % 256) as u8,
+                    1 => b.insert(i, b"0123456789 -.\n$e"[(next() % 16) as usize]),
+                    _ => {
+                        b.remove(i);
+                    }
+                }
+            }
+            if let Err(e) = flapmodal::mesh::gmsh::parse(&b, "mutated.msh") {
+                errors += 1;
+                assert!(e.to_string().starts_with("mutated.msh: "), "{e}");
+            }
+        }
+    }
+    println!("{errors} of 1600 mutated meshes refused");
+    assert!(errors > 0);
+}
