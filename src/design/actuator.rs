@@ -212,6 +212,13 @@ pub struct Wing {
     /// divisions so each batten lies on a line of shell nodes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub battens: Option<Battens>,
+    /// A Gmsh mesh of the wing ([`super::mesh_files`]) drawn in the wing frame — x spanwise
+    /// outward (along D − C) from D, y chordwise aft (−x global), z = x × y, origin at D —
+    /// that replaces the generated membrane, spar and battens; the trapezoid above stays the
+    /// nominal planform of the plausibility checks. The mesh attaches to the rocker at D
+    /// through a node at its origin ([`super::mesh_files::place_in_wing_frame`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<super::mesh_files::MeshFile>,
 }
 
 /// Chordwise wing battens.
@@ -327,9 +334,16 @@ impl Design {
         let Some(act) = &self.actuator else {
             return Ok(None);
         };
+        // Imported mesh files are not generated: they stay, in global axes.
         let has_features = !(self.points.is_empty()
-            && self.beams.is_empty()
-            && self.shells.is_empty()
+            && self
+                .beams
+                .iter()
+                .all(|b| b.points[0] == super::mesh_files::IMPORTED)
+            && self
+                .shells
+                .iter()
+                .all(|s| s.points[0] == super::mesh_files::IMPORTED)
             && self.point_masses.is_empty()
             && self.springs.is_empty()
             && self.rigid_links.is_empty()
@@ -683,6 +697,8 @@ impl Design {
         }
 
         let [span_divs, chord_divs] = act.wing.elements;
+        // A meshed wing brings its own membrane, spar and battens (placed below).
+        let beams_before_wing = beams.len();
         beams.push(BeamLine {
             points: [rocker_d, wing_tip],
             section: act.wing.spar_section.clone(),
@@ -737,7 +753,7 @@ impl Design {
                 });
             }
         }
-        let shells = vec![ShellPatch {
+        let mut shells = vec![ShellPatch {
             points: [rocker_d, wing_tip, wing_tip_te, wing_root_te],
             thickness: act.wing.thickness,
             material: act.wing.material.clone(),
@@ -746,6 +762,14 @@ impl Design {
             diagonals: None,
             part: Some(part::WING_MEMBRANE.to_string()),
         }];
+        let mut mesh_files = self.mesh_files.clone();
+        if let Some(wing_mesh) = &act.wing.mesh {
+            beams.truncate(beams_before_wing);
+            shells.clear();
+            mesh_files.push(super::mesh_files::place_in_wing_frame(
+                wing_mesh, rocker_d, dv, outward, x_aft, file,
+            )?);
+        }
 
         let reflected = act.drive.motor_rotor_inertia * act.drive.gear_ratio.powi(2);
         let crank_inertia = act.drive.gear_inertia + reflected;
@@ -762,7 +786,7 @@ impl Design {
 
         // Orientation: the shell patch corners must be counter-clockwise about their normal;
         // the patch is convex by construction, so either order is valid for the element.
-        let design = Design {
+        let mut design = Design {
             name: self.name.clone(),
             units: self.units.clone(),
             materials: self.materials.clone(),
@@ -789,7 +813,9 @@ impl Design {
             // line and pressure loads on an actuator, whose points are generated.
             loads: self.loads.clone(),
             harmonic: None,
+            mesh_files,
         };
+        design.attach_imported();
         design.validate(file)?;
         Ok(Some(ExpandedActuator {
             design,

@@ -57,7 +57,7 @@ const SIZE_BAND: (f64, f64) = (1.0e-4, 1.0e3);
 
 /// All warnings for a meshed design, naming its features as `names` says.
 pub fn model_warnings(design: &Design, mesh: &Mesh, names: &ModelNames) -> Vec<String> {
-    let mut w = Vec::new();
+    let mut w = design.import_warnings();
     for (name, m) in &design.materials {
         if m.density < DENSITY_BAND.0 || m.density > DENSITY_BAND.1 {
             w.push(format!(
@@ -139,8 +139,12 @@ pub fn model_warnings(design: &Design, mesh: &Mesh, names: &ModelNames) -> Vec<S
     }
 
     let mut shear_dominated: Vec<usize> = Vec::new();
+    // Elements per line: `elements` for a generated line, the group's size for an imported one.
+    let mut per_line = vec![0usize; design.beams.len()];
+    for b in &mesh.beams {
+        per_line[b.line] += 1;
+    }
     for (index, b) in mesh.beams.iter().enumerate() {
-        let line = &design.beams[b.line];
         // A section that cannot be evaluated is reported by the assembly, not here.
         let Ok((py, pz)) = crate::assembly::with_beam_element(design, mesh, index, "", |el| {
             Ok(el.shear_parameters())
@@ -149,7 +153,7 @@ pub fn model_warnings(design: &Design, mesh: &Mesh, names: &ModelNames) -> Vec<S
         };
         // Φ for the whole line (L = line length): per-element Φ grows with refinement and
         // says nothing about the member.
-        let n = line.elements as f64;
+        let n = per_line[b.line] as f64;
         if py.max(pz) / (n * n) > 1.0 && !shear_dominated.contains(&b.line) {
             shear_dominated.push(b.line);
         }
@@ -185,6 +189,10 @@ const MIN_SHELL_SLENDERNESS: f64 = 5.0;
 fn slenderness_warnings(design: &Design, names: &ModelNames, w: &mut Vec<String>) {
     let point = |i: usize| nalgebra::Vector3::from(design.points[i]);
     for (i, line) in design.beams.iter().enumerate() {
+        if design.is_imported_line(i) {
+            // Explicit elements: no end points (the mesh-size warnings cover a unit slip).
+            continue;
+        }
         let length = (point(line.points[1]) - point(line.points[0])).norm();
         let (Some(section), Some(material)) = (
             design.sections.get(&line.section),
@@ -216,6 +224,9 @@ fn slenderness_warnings(design: &Design, names: &ModelNames, w: &mut Vec<String>
         }
     }
     for (i, patch) in design.shells.iter().enumerate() {
+        if design.is_imported_patch(i) {
+            continue;
+        }
         let c = patch.points.map(point);
         let size = (0..4).map(|k| (c[(k + 1) % 4] - c[k]).norm()).sum::<f64>() / 4.0;
         let ratio = size / patch.thickness;
@@ -502,9 +513,16 @@ fn connection_warnings(design: &Design, mesh: &Mesh, names: &ModelNames, w: &mut
         ));
     };
     for (i, line) in design.beams.iter().enumerate() {
+        // Imported lines and patches have explicit elements, connected where nodes coincide.
+        if design.is_imported_line(i) {
+            continue;
+        }
         let (a, b) = (point(line.points[0]), point(line.points[1]));
         let u = (b - a).normalize();
         for (j, patch) in design.shells.iter().enumerate() {
+            if design.is_imported_patch(j) {
+                continue;
+            }
             for k in 0..4 {
                 let (pc, pd) = (patch.points[k], patch.points[(k + 1) % 4]);
                 let Some(overlap) = collinear_overlap(a, b, point(pc), point(pd), tol) else {
@@ -528,6 +546,9 @@ fn connection_warnings(design: &Design, mesh: &Mesh, names: &ModelNames, w: &mut
             }
         }
         for (j, other) in design.beams.iter().enumerate().skip(i + 1) {
+            if design.is_imported_line(j) {
+                continue;
+            }
             let (c, d) = (point(other.points[0]), point(other.points[1]));
             let Some(overlap) = collinear_overlap(a, b, c, d, tol) else {
                 continue;

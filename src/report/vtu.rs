@@ -431,6 +431,7 @@ mod tests {
             }],
             triangles: vec![],
             tolerance: 1e-9,
+            groups: Default::default(),
         }
     }
 

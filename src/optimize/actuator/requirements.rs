@@ -341,6 +341,7 @@ impl Requirements {
             loads: None,
             harmonic: None,
             prestress: None,
+            mesh_files: Vec::new(),
             actuator: Some(ActuatorSpec {
                 crank: x[0] * d,
                 coupler: x[1] * d,
