@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use crate::design::Design;
 use crate::error::Error;
-use crate::modal::complex::DampingChoice;
+use crate::modal::complex::{ComplexMethod, DampingChoice};
 use crate::modal::{self, AnalysisOptions, ModalResult, StageTimings};
 use crate::report;
 use crate::solve::SolverChoice;
@@ -34,6 +34,11 @@ pub struct AnalyzeOptions {
     /// modes when the design has loss factors, dampers or joint dampers).
     #[arg(long, value_enum, default_value = "auto")]
     pub damping: DampingChoice,
+    /// Complex-mode solver: projection on undamped modes plus static correction vectors, a
+    /// full solve (dense up to 200 reduced DOFs, shift-invert Arnoldi above), dense, arnoldi,
+    /// or auto (dense up to 200 reduced DOFs, projection above).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub complex_solver: ComplexMethod,
     /// Flapping harmonics n = 1…N an actuator's modes are checked against for resonance
     /// (default: every harmonic up to the highest computed frequency).
     #[arg(long, value_name = "N")]
@@ -50,6 +55,7 @@ impl AnalyzeOptions {
             solver: SolverChoice::Auto,
             around_hz: None,
             damping: DampingChoice::Auto,
+            complex_solver: ComplexMethod::Auto,
             harmonics: None,
         }
     }
@@ -69,6 +75,28 @@ impl clap::ValueEnum for DampingChoice {
             DampingChoice::Auto => "auto",
             DampingChoice::Proportional => "proportional",
             DampingChoice::Complex => "complex",
+        }))
+    }
+}
+
+impl clap::ValueEnum for ComplexMethod {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[
+            ComplexMethod::Auto,
+            ComplexMethod::Projection,
+            ComplexMethod::Full,
+            ComplexMethod::Dense,
+            ComplexMethod::Arnoldi,
+        ]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(match self {
+            ComplexMethod::Auto => "auto",
+            ComplexMethod::Projection => "projection",
+            ComplexMethod::Full => "full",
+            ComplexMethod::Dense => "dense",
+            ComplexMethod::Arnoldi => "arnoldi",
         }))
     }
 }
@@ -169,6 +197,7 @@ pub fn analyze(
         around_hz: options.around_hz,
         harmonics: options.harmonics,
         damping: options.damping,
+        complex_method: options.complex_solver,
         ..Default::default()
     };
     // Every file is read and validated first: a bad file or two designs of one name (whose

@@ -74,17 +74,22 @@ pub enum DampingChoice {
     Complex,
 }
 
-/// How complex modes are computed.
+/// How complex modes are computed (`analyze --complex-solver`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ComplexMethod {
-    /// Full up to [`FULL_MAX_DOFS`] reduced DOFs, projection above.
+    /// The dense full solve up to [`FULL_MAX_DOFS`] reduced DOFs, projection above.
     #[default]
     Auto,
-    /// Dense quadratic problem on all reduced DOFs.
+    /// A full solve: dense up to [`FULL_MAX_DOFS`] reduced DOFs, shift-invert Arnoldi above.
     Full,
     /// Undamped modes plus static correction vectors.
     Projection,
+    /// The dense quadratic problem on all reduced DOFs, whatever the size.
+    Dense,
+    /// Shift-invert Arnoldi on the linearised pencil ([`crate::solve::arnoldi`]), whatever the
+    /// size.
+    Arnoldi,
 }
 
 /// Where a mode's damping ratio comes from.
@@ -221,12 +226,49 @@ pub fn complex_modes(
     } else {
         -0.5 * omega_low
     };
-    let use_full = match method {
-        ComplexMethod::Full => true,
-        ComplexMethod::Projection => false,
-        ComplexMethod::Auto => n <= FULL_MAX_DOFS,
+    let path = match method {
+        ComplexMethod::Dense => ComplexMethod::Dense,
+        ComplexMethod::Arnoldi => ComplexMethod::Arnoldi,
+        ComplexMethod::Projection => ComplexMethod::Projection,
+        ComplexMethod::Full if n <= FULL_MAX_DOFS => ComplexMethod::Dense,
+        ComplexMethod::Full => ComplexMethod::Arnoldi,
+        ComplexMethod::Auto if n <= FULL_MAX_DOFS => ComplexMethod::Dense,
+        ComplexMethod::Auto => ComplexMethod::Projection,
     };
-    let (roots, method_name) = if use_full {
+    let wanted = requested.saturating_sub(rigid.len());
+    let (roots, method_name) = if path == ComplexMethod::Arnoldi {
+        // Shifts at the undamped frequencies of the wanted elastic modes and two more (damping
+        // may reorder neighbouring roots in |λ|); nearest the target of an `--around-hz` search.
+        let mut targets: Vec<f64> = elastic
+            .iter()
+            .map(|&i| undamped.modes[i].angular_frequency)
+            .filter(|w| *w > 0.0)
+            .collect();
+        if let Some(t) = target_omega {
+            targets.sort_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()));
+        }
+        targets.truncate(wanted + 2);
+        let found = crate::solve::arnoldi::quadratic_eigen_arnoldi(
+            &system.m,
+            &c,
+            &system.k,
+            kl.as_ref(),
+            &targets,
+        )
+        .map_err(solve_err)?;
+        let shifts = found.shifts.len();
+        let largest = found.shifts.iter().map(|r| r.basis).max().unwrap_or(0);
+        (
+            Roots {
+                values: found.roots.values,
+                vectors: found.roots.vectors,
+            },
+            format!(
+                "full (shift-invert Arnoldi: {shifts} shift{} on the imaginary axis, one sparse LU each, largest basis {largest})",
+                if shifts == 1 { "" } else { "s" }
+            ),
+        )
+    } else if path == ComplexMethod::Dense {
         let m = dense(&system.m);
         let cd = dense(&c);
         let kd = dense(&system.k);
@@ -345,7 +387,6 @@ pub fn complex_modes(
             .total_cmp(&distance(b))
             .then(a.lambda.im.total_cmp(&b.lambda.im))
     });
-    let wanted = requested.saturating_sub(rigid.len());
     let mut chosen: Vec<Root> = Vec::new();
     let mut oscillating = 0;
     for r in kept {

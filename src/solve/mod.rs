@@ -25,6 +25,7 @@
 //!
 //! This is the only module that touches faer.
 
+pub mod arnoldi;
 pub mod buckling;
 pub mod dense;
 pub mod linear;
