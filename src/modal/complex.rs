@@ -54,6 +54,15 @@ use crate::solve::quadratic::{quadratic_eigen_dense, shifted_solve};
 /// Largest reduced model the automatic choice solves by the full dense quadratic problem.
 pub const FULL_MAX_DOFS: usize = 200;
 
+/// Relative |Δλ| within which the projection with its default basis ([`projection_modes`] plus
+/// the static correction vectors) agrees with the full solve on the verification models
+/// (tests/complex_solvers.rs): far below the discretisation error of any mesh.
+pub const PROJECTION_FREQUENCY_AGREEMENT: f64 = 1e-6;
+
+/// Relative error of ζ within which the default projection agrees with the full solve: 0.1 %
+/// of the damping ratio, far below the uncertainty of any damping model.
+pub const PROJECTION_ZETA_AGREEMENT: f64 = 1e-3;
+
 /// `|Im λ| / |λ|` below which a root is real (overdamped).
 pub const REAL_ROOT_TOLERANCE: f64 = 1e-7;
 

@@ -36,7 +36,9 @@
 //! `‖Tx − θx‖ ≤ tol·|θ|` (the Arnoldi residual estimate `|h_{j+1,j} y_j|`), or the basis
 //! reaches [`MAX_BASIS`] or the whole space. Converged Ritz pairs of all shifts are merged:
 //! a root is taken from the shift nearest it (its cell), where shift-invert resolves it best; a
-//! copy found by a farther shift (within 10⁻⁴|λ|, less accurate there) is dropped, and roots of
+//! copy found by a farther shift (within 10⁻⁴|λ|, less accurate there) is dropped. Each Ritz
+//! value is refined by the two-sided (complex-symmetric) Rayleigh quotient of its vector
+//! ([`refine`]), and roots of
 //! one shift are never merged (repeated roots stay repeated). The caller measures every
 //! reported root's backward error in the full model.
 
@@ -219,7 +221,8 @@ pub fn quadratic_eigen_arnoldi(
             converged: 0,
         });
         sigmas.push(sigma);
-        for (lambda, _, phi) in found.pairs {
+        for (ritz, _, phi) in found.pairs {
+            let lambda = refine(m, c, k, k_loss, &phi, ritz);
             candidates.push(Candidate {
                 lambda,
                 shift: id,
@@ -265,6 +268,51 @@ pub fn quadratic_eigen_arnoldi(
         roots: QuadraticEigen { values, vectors },
         shifts: runs,
     })
+}
+
+/// The root nearest the Ritz value `ritz` of the scalar quadratic `φᵀP(λ)φ = 0`
+/// (`φᵀ`, not `φᴴ`): M, C and K* are complex symmetric, so `φ̄` is the left eigenvector and this
+/// two-sided Rayleigh quotient has an error of the order of the residual squared (Lancaster,
+/// *Lambda-matrices and vibrating systems*, 1966, §7.4). Kept only as a refinement: when the
+/// quotient's root moves by more than 10⁻⁶|λ| (a nearly isotropic φ, φᵀMφ ≈ 0), the Ritz value
+/// stays.
+fn refine(
+    m: &CsMat<f64>,
+    c: &CsMat<f64>,
+    k: &CsMat<f64>,
+    k_loss: Option<&CsMat<f64>>,
+    phi: &[c64],
+    ritz: c64,
+) -> c64 {
+    let n = phi.len();
+    let form = |a: &CsMat<f64>| {
+        let mut y = vec![c64::new(0.0, 0.0); n];
+        add_product(&mut y, a, phi, c64::new(1.0, 0.0));
+        phi.iter()
+            .zip(&y)
+            .fold(c64::new(0.0, 0.0), |s, (x, y)| s + *x * *y)
+    };
+    let (a, b) = (form(m), form(c));
+    let mut q = form(k);
+    if let Some(kl) = k_loss {
+        q += c64::new(0.0, 1.0) * form(kl);
+    }
+    if a.norm() == 0.0 {
+        return ritz;
+    }
+    let disc = (b * b - c64::new(4.0, 0.0) * a * q).sqrt();
+    let two_a = c64::new(2.0, 0.0) * a;
+    let roots = [(-b + disc) / two_a, (-b - disc) / two_a];
+    let best = if (roots[0] - ritz).norm() <= (roots[1] - ritz).norm() {
+        roots[0]
+    } else {
+        roots[1]
+    };
+    if best.re.is_finite() && best.im.is_finite() && (best - ritz).norm() <= 1e-6 * ritz.norm() {
+        best
+    } else {
+        ritz
+    }
 }
 
 /// The LU of `P(σ)` at `σ = iω`, moved by a relative 10⁻³ (up to four times) when iω is a root.
