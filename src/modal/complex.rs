@@ -139,10 +139,105 @@ pub struct UndampedModes<'a> {
     pub vectors: &'a Mat<f64>,
 }
 
+/// A complex mode shape ψ on all nodal DOFs (`6 × nodes`, the layout of the real shapes),
+/// normalised so that `ψᴴMψ = 1` and its largest nodal translation component is real and
+/// positive: `Re ψ` is then the shape at the instant that component peaks, and the physical
+/// motion is `Re(ψ e^{λt})`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComplexShape {
+    pub re: Vec<f64>,
+    pub im: Vec<f64>,
+}
+
+/// The per-node magnitude and phase of a complex shape's translations (`modal.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComplexShapeReport {
+    /// How the shape is scaled and rotated.
+    pub normalisation: String,
+    /// The node and direction ("ux", "uy", "uz") of the largest translation component, whose
+    /// phase is 0.
+    pub reference_node: usize,
+    pub reference_direction: String,
+    /// |ψ| of ux, uy, uz per node (node order of the mesh), m·kg^-½.
+    pub magnitude: Vec<[f64; 3]>,
+    /// arg ψ of ux, uy, uz per node, degrees in (−180, 180]; 0 where the magnitude is zero.
+    pub phase_deg: Vec<[f64; 3]>,
+}
+
+/// The normalisation every complex shape carries, in words.
+pub const COMPLEX_SHAPE_NORMALISATION: &str =
+    "ψᴴMψ = 1, largest translation component real and positive";
+
+impl ComplexShape {
+    /// Normalises `(re, im)` on all nodal DOFs with its Hermitian modal mass `mass = ψᴴMψ`.
+    fn normalised(mut re: Vec<f64>, mut im: Vec<f64>, mass: f64) -> Self {
+        let (mut best, mut at) = (0.0, None);
+        for i in 0..re.len() {
+            if i % crate::element::DOFS_PER_NODE < 3 {
+                let a = re[i] * re[i] + im[i] * im[i];
+                if a > best {
+                    best = a;
+                    at = Some(i);
+                }
+            }
+        }
+        let rot = at.map_or(c64::new(1.0, 0.0), |i| {
+            c64::new(re[i], -im[i]) / best.sqrt()
+        });
+        let scale = if mass > 0.0 { 1.0 / mass.sqrt() } else { 1.0 };
+        for (r, m) in re.iter_mut().zip(im.iter_mut()) {
+            let z = c64::new(*r, *m) * rot * scale;
+            *r = z.re;
+            *m = z.im;
+        }
+        if let Some(i) = at {
+            im[i] = 0.0;
+        }
+        Self { re, im }
+    }
+
+    /// Per-node magnitude and phase of the translations.
+    pub fn report(&self) -> ComplexShapeReport {
+        let dofs = crate::element::DOFS_PER_NODE;
+        let nodes = self.re.len() / dofs;
+        let mut magnitude = Vec::with_capacity(nodes);
+        let mut phase_deg = Vec::with_capacity(nodes);
+        let (mut best, mut reference) = (0.0, (0, 0));
+        for n in 0..nodes {
+            let mut mag = [0.0; 3];
+            let mut ph = [0.0; 3];
+            for d in 0..3 {
+                let z = c64::new(self.re[n * dofs + d], self.im[n * dofs + d]);
+                mag[d] = z.norm();
+                ph[d] = if mag[d] > 0.0 {
+                    z.im.atan2(z.re).to_degrees()
+                } else {
+                    0.0
+                };
+                if mag[d] > best {
+                    best = mag[d];
+                    reference = (n, d);
+                }
+            }
+            magnitude.push(mag);
+            phase_deg.push(ph);
+        }
+        ComplexShapeReport {
+            normalisation: COMPLEX_SHAPE_NORMALISATION.to_string(),
+            reference_node: reference.0,
+            reference_direction: ["ux", "uy", "uz"][reference.1].to_string(),
+            magnitude,
+            phase_deg,
+        }
+    }
+}
+
 /// The complex modes replacing the elastic real ones, with their shapes on all nodal DOFs.
 pub struct ComplexModes {
     pub modes: Vec<Mode>,
     pub shapes: Vec<Vec<f64>>,
+    /// `None` for the rigid modes.
+    pub complex_shapes: Vec<Option<ComplexShape>>,
     pub warnings: Vec<String>,
     /// "full" or "projection (N modes + R static correction vectors)".
     pub method: String,
@@ -426,6 +521,7 @@ pub fn complex_modes(
         .iter()
         .map(|&i| system.reduction.expand(undamped.vectors.col_as_slice(i)))
         .collect();
+    let mut complex_shapes: Vec<Option<ComplexShape>> = vec![None; shapes.len()];
     let mphi: Vec<Vec<f64>> = elastic
         .iter()
         .map(|&i| sp_mul(&system.m, undamped.vectors.col_as_slice(i)))
@@ -464,6 +560,7 @@ pub fn complex_modes(
             Some(a) => (sp_mul(a, &re), sp_mul(a, &im)),
             None => (vec![0.0; n], vec![0.0; n]),
         };
+        let hermitian_mass = dot(&re, &mre) + dot(&im, &mim);
         let l2 = lambda * lambda;
         let mut res = 0.0;
         for r in 0..n {
@@ -522,8 +619,15 @@ pub fn complex_modes(
                 mode.frequency_hz
             ));
         }
+        let shape = ComplexShape::normalised(
+            system.reduction.expand(&re),
+            system.reduction.expand(&im),
+            hermitian_mass,
+        );
+        mode.complex_shape = Some(shape.report());
         modes.push(mode);
         shapes.push(system.reduction.expand(&real));
+        complex_shapes.push(Some(shape));
     }
     // Consecutive numbers in ascending |λ|; an `--around-hz` search starts from the global
     // number of the lowest undamped mode the kept roots pair with.
@@ -537,6 +641,7 @@ pub fn complex_modes(
     Ok(ComplexModes {
         modes,
         shapes,
+        complex_shapes,
         warnings,
         method: method_name,
     })

@@ -189,6 +189,10 @@ pub struct Mode {
     /// Normwise backward error of λ and its complex shape in the full reduced model.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub complex_residual: Option<f64>,
+    /// Magnitude and phase of the complex shape's nodal translations ([`complex::ComplexShape`]);
+    /// absent for real modes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub complex_shape: Option<complex::ComplexShapeReport>,
 }
 
 impl Mode {
@@ -247,8 +251,11 @@ pub struct ModalAnalysis {
     pub result: ModalResult,
     pub mesh: Mesh,
     pub system: System,
-    /// Mass-normalised shapes on all nodal DOFs (`6 × nodes`), one per mode.
+    /// Mass-normalised shapes on all nodal DOFs (`6 × nodes`), one per mode; for a complex mode
+    /// its best real approximation ([`complex`]).
     pub shapes: Vec<Vec<f64>>,
+    /// The complex shape of each complex mode (`None` for real and rigid modes), one per mode.
+    pub complex_shapes: Vec<Option<complex::ComplexShape>>,
     /// The wing's frame (root, spar, chord, normal) of an actuator design, in which mode shapes
     /// of designs whose wings sit at different angles are compared; `None` for plain designs
     /// (compared in global coordinates).
@@ -589,6 +596,7 @@ pub fn analyze_named(
                 mse_damping_ratio: None,
                 complex_eigenvalue: None,
                 complex_residual: None,
+                complex_shape: None,
             };
             (mode, shape, warnings)
         })
@@ -617,6 +625,7 @@ pub fn analyze_named(
     }
 
     let mut complex_method = None;
+    let mut complex_shapes = vec![None; shapes.len()];
     if complex_modes {
         let matrices = crate::assembly::damping::assemble_damping(design, &mesh, &system, file)?;
         let undamped = complex::UndampedModes {
@@ -636,6 +645,7 @@ pub fn analyze_named(
         )?;
         modes = out.modes;
         shapes = out.shapes;
+        complex_shapes = out.complex_shapes;
         warnings.extend(out.warnings);
         complex_method = Some(out.method);
     } else if rayleigh.is_some() {
@@ -687,6 +697,7 @@ pub fn analyze_named(
         mesh,
         system,
         shapes,
+        complex_shapes,
         wing_frame: None,
         timings,
     })

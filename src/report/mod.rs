@@ -337,6 +337,34 @@ pub fn modes_table(result: &ModalResult) -> String {
     s
 }
 
+/// `complex_shapes.csv`: one row per node of every complex mode — the magnitude and phase
+/// (degrees) of its ux, uy, uz, normalised as [`crate::modal::complex::ComplexShape`] states
+/// (`ψᴴMψ = 1`, largest translation component real and positive). `None` when the analysis has
+/// no complex modes (proportional damping: the report is unchanged).
+pub fn complex_shapes_csv(analysis: &crate::modal::ModalAnalysis) -> Option<String> {
+    if analysis.complex_shapes.iter().all(Option::is_none) {
+        return None;
+    }
+    let mut s = String::from(
+        "mode,node,x,y,z,ux_magnitude,uy_magnitude,uz_magnitude,ux_phase_deg,uy_phase_deg,uz_phase_deg\n",
+    );
+    for (mode, shape) in analysis.result.modes.iter().zip(&analysis.complex_shapes) {
+        let Some(shape) = shape else {
+            continue;
+        };
+        let report = shape.report();
+        for (node, (mag, ph)) in report.magnitude.iter().zip(&report.phase_deg).enumerate() {
+            let p = analysis.mesh.nodes[node];
+            let _ = write!(s, "{},{node}", mode.mode);
+            for v in [p[0], p[1], p[2], mag[0], mag[1], mag[2], ph[0], ph[1], ph[2]] {
+                let _ = write!(s, ",{}", csv_number(v));
+            }
+            s.push('\n');
+        }
+    }
+    Some(s)
+}
+
 /// Number of mode shapes drawn in a design report.
 pub const FIGURE_MODES: usize = 3;
 
@@ -353,11 +381,34 @@ pub fn write_modal_report(
     write_owned_report_dir(out, &result.name, "modal.json", |dir| {
         write_atomic(&dir.join("modal.json"), to_json(result).as_bytes())?;
         write_atomic(&dir.join("modes.csv"), modes_csv(result).as_bytes())?;
+        if let Some(csv) = complex_shapes_csv(analysis) {
+            write_atomic(&dir.join("complex_shapes.csv"), csv.as_bytes())?;
+        }
         let frequencies: Vec<f64> = result.modes.iter().map(|m| m.frequency_hz).collect();
+        // Complex modes go to ParaView as Re ψ and Im ψ; real modes as their shapes.
+        let vtu_shapes: Vec<Vec<f64>> = analysis
+            .shapes
+            .iter()
+            .zip(&analysis.complex_shapes)
+            .map(|(s, c)| c.as_ref().map_or_else(|| s.clone(), |c| c.re.clone()))
+            .collect();
+        let vtu_imag: Vec<Option<Vec<f64>>> = analysis
+            .complex_shapes
+            .iter()
+            .map(|c| c.as_ref().map(|c| c.im.clone()))
+            .collect();
         // Figures and ParaView files are independent, and both slow on a large mesh.
         let (figures, vtu_written) = rayon::join(
             || plot::write_modal_figures(dir, analysis, FIGURE_MODES),
-            || vtu::write_modes_vtu(dir, &analysis.mesh, &analysis.shapes, &frequencies),
+            || {
+                vtu::write_complex_modes_vtu(
+                    dir,
+                    &analysis.mesh,
+                    &vtu_shapes,
+                    &vtu_imag,
+                    &frequencies,
+                )
+            },
         );
         let mut figures = figures?;
         vtu_written?;

@@ -8,6 +8,16 @@
 //!   `displacement_magnitude`, and field data `mode` and `frequency_hz`.
 //! - `modes.pvd`: a collection of the `mode_<i>.vtu` files with timestep = mode number.
 //!
+//! Complex modes (non-proportional damping, [`crate::modal::complex::ComplexShape`]) carry their
+//! shape ψ, normalised with `ψᴴMψ = 1` and the largest translation component real and positive:
+//! `displacement` and `rotation` are `Re ψ`, `displacement_imag` and `rotation_imag` are `Im ψ`,
+//! `displacement_magnitude` is the translation amplitude `|ψ|` of each node and
+//! `displacement_phase_deg` the phase of ux, uy, uz (degrees); in `modes.vtu` they are
+//! `mode_<i>_imag` and `mode_<i>_rotation_imag`. The motion over one cycle is
+//! `Re(ψ e^{iθ}) = Re ψ cos θ − Im ψ sin θ`: a Calculator with
+//! `displacement*cos(θ) - displacement_imag*sin(θ)` for θ stepped over 0…2π, followed by
+//! *Warp By Vector*, animates it. Real modes have no imaginary arrays.
+//!
 //! In ParaView: open `modes.pvd`, apply *Warp By Vector* on `displacement`, choose a scale
 //! factor, and step through the modes with the time controls (the "time" is the mode number);
 //! the warp filter follows because every step has the same array name. Shapes are
@@ -42,22 +52,47 @@ pub fn write_modes_vtu(
     shapes: &[Vec<f64>],
     frequencies_hz: &[f64],
 ) -> Result<(), Error> {
+    write_complex_modes_vtu(dir, mesh, shapes, &[], frequencies_hz)
+}
+
+/// [`write_modes_vtu`] with the imaginary parts of complex modes: `imag[i]` is `Im ψ` of mode i
+/// (`shapes[i]` its `Re ψ`), `None` (or missing) for a real mode.
+pub fn write_complex_modes_vtu(
+    dir: &Path,
+    mesh: &Mesh,
+    shapes: &[Vec<f64>],
+    imag: &[Option<Vec<f64>>],
+    frequencies_hz: &[f64],
+) -> Result<(), Error> {
     let fail = |file: &str, message: String| Error::Write {
         path: dir.join(file).display().to_string(),
         source: std::io::Error::new(std::io::ErrorKind::InvalidData, message),
     };
     validate(mesh, shapes, frequencies_hz).map_err(|m| fail("modes.vtu", m))?;
+    let imag: Vec<Option<&[f64]>> = (0..shapes.len())
+        .map(|i| imag.get(i).and_then(|v| v.as_deref()))
+        .collect();
+    for v in imag.iter().flatten() {
+        if v.len() != DOFS_PER_NODE * mesh.nodes.len() || v.iter().any(|x| !x.is_finite()) {
+            return Err(fail(
+                "modes.vtu",
+                "an imaginary part has the wrong length or non-finite values".into(),
+            ));
+        }
+    }
 
     let geometry = geometry_xml(mesh);
     // The combined file and the per-mode files are independent: written side by side.
     let (all_written, modes_written) = rayon::join(
-        || write_all_modes(dir, mesh, shapes, frequencies_hz, &geometry),
+        || write_all_modes(dir, mesh, shapes, &imag, frequencies_hz, &geometry),
         || {
             shapes
                 .par_iter()
                 .zip(frequencies_hz)
                 .enumerate()
-                .try_for_each(|(i, (shape, &f))| write_one_mode(dir, mesh, i, shape, f, &geometry))
+                .try_for_each(|(i, (shape, &f))| {
+                    write_one_mode(dir, mesh, i, shape, imag[i], f, &geometry)
+                })
         },
     );
     all_written?;
@@ -82,6 +117,7 @@ fn write_all_modes(
     dir: &Path,
     mesh: &Mesh,
     shapes: &[Vec<f64>],
+    imag: &[Option<&[f64]>],
     frequencies_hz: &[f64],
     geometry: &str,
 ) -> Result<(), Error> {
@@ -104,6 +140,10 @@ fn write_all_modes(
         let name = format!("mode_{}", i + 1);
         float_array(&mut all, &name, 3, nodal(shape, 0), 8);
         float_array(&mut all, &format!("{name}_rotation"), 3, nodal(shape, 3), 8);
+        if let Some(im) = imag[i] {
+            float_array(&mut all, &format!("{name}_imag"), 3, nodal(im, 0), 8);
+            float_array(&mut all, &format!("{name}_rotation_imag"), 3, nodal(im, 3), 8);
+        }
     }
     all.push_str("      </PointData>\n");
     all.push_str(geometry);
@@ -118,6 +158,7 @@ fn write_one_mode(
     mesh: &Mesh,
     i: usize,
     shape: &[f64],
+    imag: Option<&[f64]>,
     f: f64,
     geometry: &str,
 ) -> Result<(), Error> {
@@ -135,10 +176,35 @@ fn write_one_mode(
     s.push_str("      <PointData Vectors=\"displacement\" Scalars=\"displacement_magnitude\">\n");
     float_array(&mut s, "displacement", 3, nodal(shape, 0), 8);
     float_array(&mut s, "rotation", 3, nodal(shape, 3), 8);
-    let magnitude = shape
-        .chunks_exact(DOFS_PER_NODE)
-        .map(|u| (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt());
-    float_array(&mut s, "displacement_magnitude", 1, magnitude, 8);
+    match imag {
+        None => {
+            let magnitude = shape
+                .chunks_exact(DOFS_PER_NODE)
+                .map(|u| (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt());
+            float_array(&mut s, "displacement_magnitude", 1, magnitude, 8);
+        }
+        Some(im) => {
+            float_array(&mut s, "displacement_imag", 3, nodal(im, 0), 8);
+            float_array(&mut s, "rotation_imag", 3, nodal(im, 3), 8);
+            let pairs = || {
+                shape
+                    .chunks_exact(DOFS_PER_NODE)
+                    .zip(im.chunks_exact(DOFS_PER_NODE))
+            };
+            let magnitude = pairs().map(|(r, m)| (0..3).map(|d| r[d] * r[d] + m[d] * m[d]).sum::<f64>().sqrt());
+            float_array(&mut s, "displacement_magnitude", 1, magnitude, 8);
+            let phase = pairs().flat_map(|(r, m)| {
+                (0..3).map(move |d| {
+                    if r[d] == 0.0 && m[d] == 0.0 {
+                        0.0
+                    } else {
+                        m[d].atan2(r[d]).to_degrees()
+                    }
+                })
+            });
+            float_array(&mut s, "displacement_phase_deg", 3, phase, 8);
+        }
+    }
     s.push_str("      </PointData>\n");
     s.push_str(geometry);
     footer(&mut s);

@@ -194,19 +194,80 @@ pub fn write_modal_figures(
         .modes
         .iter()
         .zip(&analysis.shapes)
-        .filter(|(m, _)| m.kind != ModeKind::Rigid)
+        .enumerate()
+        .filter(|(_, (m, _))| m.kind != ModeKind::Rigid)
         .take(n)
         .collect();
     // Figures of a large mesh take a while each, and they are independent.
-    pairs
+    let figures: Vec<Vec<(String, String)>> = pairs
         .into_par_iter()
-        .map(|(mode, shape)| {
+        .map(|(i, (mode, shape))| {
             let title = mode_title(mode);
             let stem = format!("mode_{}", mode.mode);
-            mode_shape_figure_with(dir, &stem, &analysis.mesh, shape, &title, &analysis.symbols)?;
-            Ok((title, format!("{stem}.png")))
+            match analysis.complex_shapes.get(i).and_then(Option::as_ref) {
+                None => {
+                    mode_shape_figure_with(
+                        dir,
+                        &stem,
+                        &analysis.mesh,
+                        shape,
+                        &title,
+                        &analysis.symbols,
+                    )?;
+                    Ok(vec![(title, format!("{stem}.png"))])
+                }
+                Some(psi) => complex_mode_figures(dir, &stem, analysis, psi, &title),
+            }
         })
-        .collect()
+        .collect::<Result<_, Error>>()?;
+    Ok(figures.into_iter().flatten().collect())
+}
+
+/// The real and imaginary parts of a complex mode ([`crate::modal::complex::ComplexShape`]),
+/// drawn at one scale (the largest translation amplitude |ψ|) as `<stem>.svg/png` and
+/// `<stem>_imag.svg/png`.
+fn complex_mode_figures(
+    dir: &Path,
+    stem: &str,
+    analysis: &ModalAnalysis,
+    psi: &crate::modal::complex::ComplexShape,
+    title: &str,
+) -> Result<Vec<(String, String)>, Error> {
+    let amplitude = (0..analysis.mesh.nodes.len())
+        .map(|n| {
+            (0..3)
+                .map(|d| {
+                    let k = n * DOFS_PER_NODE + d;
+                    psi.re[k] * psi.re[k] + psi.im[k] * psi.im[k]
+                })
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max);
+    let mut out = Vec::new();
+    for (part, suffix, shape) in [
+        ("real part Re ψ", "", &psi.re),
+        ("imaginary part Im ψ", "_imag", &psi.im),
+    ] {
+        let name = format!("{stem}{suffix}");
+        let caption = format!("{title} — {part}");
+        let mut figure = ModeShapeFigure::new_at(
+            &analysis.mesh,
+            shape,
+            &caption,
+            &analysis.symbols,
+            Some(amplitude),
+        )
+        .map_err(|m| plot_error(&dir.join(format!("{name}.png")), m))?;
+        figure.subtitle = format!(
+            "Complex mode ({}); Re ψ and Im ψ drawn at one scale, the largest |ψ| at {:.0} % of the model size · motion Re(ψ e^(λt)) · grey: undeformed",
+            crate::modal::complex::COMPLEX_SHAPE_NORMALISATION,
+            100.0 * DEFORMATION_FRACTION
+        );
+        save(dir, &name, &figure)?;
+        out.push((caption, format!("{name}.png")));
+    }
+    Ok(out)
 }
 
 /// "Mode 2 — f = 12.346 Hz, ζ = 2.00 %" (ζ = 0 reads "0 (undamped)"), or the rigid-body

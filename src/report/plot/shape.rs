@@ -94,6 +94,19 @@ impl<'a> ModeShapeFigure<'a> {
         title: &'a str,
         symbols: &MeshSymbols,
     ) -> Result<Self, String> {
+        Self::new_at(mesh, shape, title, symbols, None)
+    }
+
+    /// [`Self::new`] with the drawing scale set by `amplitude` (the largest |u| that is drawn at
+    /// [`DEFORMATION_FRACTION`] of the model size) instead of the shape's own largest
+    /// translation: the real and imaginary parts of a complex mode at one scale.
+    pub(super) fn new_at(
+        mesh: &Mesh,
+        shape: &[f64],
+        title: &'a str,
+        symbols: &MeshSymbols,
+        amplitude: Option<f64>,
+    ) -> Result<Self, String> {
         let n = mesh.nodes.len();
         if shape.len() != DOFS_PER_NODE * n {
             return Err(format!(
@@ -131,6 +144,7 @@ impl<'a> ModeShapeFigure<'a> {
                     }
                 },
             );
+        let max_u = amplitude.filter(|a| *a > 0.0).unwrap_or(max_u);
         let (lo, hi) = bounding_box(&mesh.nodes);
         let diagonal = (hi - lo).norm();
         let size = if diagonal > 0.0 { diagonal } else { 1.0 };
