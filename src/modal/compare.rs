@@ -17,11 +17,22 @@
 //!   S = Σₚ min(eₐ,ₚ, e_b,ₚ) over the parts p (1 for identical shares, 0 for disjoint ones);
 //! - `"order"`: none of these is informative (different meshes of a single-part model).
 //!
-//! Changes are in percent relative to A.
+//! When either design has complex modes (non-proportional damping), shapes are compared by the
+//! complex MAC `|ψₐᴴψ_b|² / ((ψₐᴴψₐ)(ψ_bᴴψ_b))` ([`super::mac::complex_mac`]) of the complex
+//! shapes (a real mode enters with a zero imaginary part), rotated into the wing frame or sampled
+//! on the wing grid part by part (both linear), and `complex_mac` says so.
+//!
+//! Changes are in percent relative to A; the damping ratio's change is given both relative
+//! (`damping_ratio_change_pct`, (ζ_B − ζ_A)/ζ_A) and in percentage points of critical damping
+//! (`damping_ratio_change_pp`, 100(ζ_B − ζ_A)), beside each mode's strain energy share by part
+//! — where a mode stores its energy is what its damping depends on (a loss factor η on a part
+//! holding the share eₚ contributes about ηeₚ/2 to ζ).
+
+use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::mac::mac_matrix;
+use super::mac::{complex_mac_matrix, mac_matrix};
 use super::wing_frame::{sample_located, WingFrame};
 use super::{ModalAnalysis, Mode, ModeKind};
 
@@ -81,7 +92,11 @@ pub struct ModePair {
     pub frequency_change_pct: Option<f64>,
     pub damping_ratio: [Option<f64>; 2],
     pub damping_ratio_change_pct: Option<f64>,
+    /// 100 (ζ_B − ζ_A): the change in percentage points of critical damping.
+    pub damping_ratio_change_pp: Option<f64>,
     pub kind: [ModeKind; 2],
+    /// Each mode's strain energy share by part (A, B), which explains its damping change.
+    pub strain_energy_fraction: [BTreeMap<String, f64>; 2],
     /// The part holding the largest share of each mode's strain energy (`null` for rigid
     /// modes): tells which pair is the flapping (mechanism-driven) mode and which are the wing's.
     pub dominant_part: [Option<PartShare>; 2],
@@ -148,6 +163,8 @@ pub struct Comparison {
     pub shape_frame: ShapeFrame,
     /// Whether the two meshes have corresponding nodes and elements.
     pub meshes_correspond: bool,
+    /// Whether the MAC is the complex MAC of complex shapes (either design has complex modes).
+    pub complex_mac: bool,
     pub pairs: Vec<ModePair>,
     /// MAC of every mode of A (rows) against every mode of B (columns): of the full shapes
     /// (`"mac"`) or of the wing-grid samples (`"wing_grid"`); empty otherwise.
@@ -244,6 +261,49 @@ fn wing_grid_samples(x: &ModalAnalysis, frame: &WingFrame) -> Option<Vec<Vec<f64
     )
 }
 
+/// Each mode's complex shape as (real, imaginary) parts on all nodal DOFs: the complex shape of
+/// a complex mode, the real shape with a zero imaginary part otherwise.
+fn complex_parts(x: &ModalAnalysis) -> Vec<(Vec<f64>, Vec<f64>)> {
+    x.shapes
+        .iter()
+        .enumerate()
+        .map(
+            |(i, s)| match x.complex_shapes.get(i).and_then(Option::as_ref) {
+                Some(c) => (c.re.clone(), c.im.clone()),
+                None => (s.clone(), vec![0.0; s.len()]),
+            },
+        )
+        .collect()
+}
+
+/// [`complex_parts`] in the frame the shapes are compared in.
+fn framed_complex(x: &ModalAnalysis, frame: ShapeFrame) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let parts = complex_parts(x);
+    match (frame, &x.wing_frame) {
+        (ShapeFrame::Wing, Some(f)) => parts
+            .into_iter()
+            .map(|(r, i)| (f.local_shape(&r), f.local_shape(&i)))
+            .collect(),
+        _ => parts,
+    }
+}
+
+/// [`complex_parts`] sampled on the common wing grid, or `None`.
+fn wing_grid_complex(x: &ModalAnalysis, frame: &WingFrame) -> Option<Vec<(Vec<f64>, Vec<f64>)>> {
+    let located = frame.locate_stations(&x.mesh)?;
+    Some(
+        complex_parts(x)
+            .into_iter()
+            .map(|(r, i)| {
+                (
+                    sample_located(frame, &located, &r),
+                    sample_located(frame, &located, &i),
+                )
+            })
+            .collect(),
+    )
+}
+
 /// Compares design B with design A.
 pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
     let mut warnings = Vec::new();
@@ -264,10 +324,18 @@ pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
                 .collect()
         })
         .collect();
+    let complex = a
+        .complex_shapes
+        .iter()
+        .chain(&b.complex_shapes)
+        .any(Option::is_some);
     let grids = match (&a.wing_frame, &b.wing_frame) {
-        (Some(fa), Some(fb)) if !correspond => {
-            wing_grid_samples(a, fa).zip(wing_grid_samples(b, fb))
-        }
+        (Some(fa), Some(fb)) if !correspond && complex => wing_grid_complex(a, fa)
+            .zip(wing_grid_complex(b, fb))
+            .map(|(x, y)| complex_mac_matrix(&x, &y)),
+        (Some(fa), Some(fb)) if !correspond => wing_grid_samples(a, fa)
+            .zip(wing_grid_samples(b, fb))
+            .map(|(x, y)| mac_matrix(&x, &y)),
         _ => None,
     };
     // The models' parts, for whether the energy signature can tell modes apart.
@@ -279,13 +347,19 @@ pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
         .flat_map(|m| m.strain_energy_fraction.keys().map(String::as_str))
         .collect();
     let (pairing, mac, score) = if correspond {
-        let mac = mac_matrix(
-            &framed_shapes(a, shape_frame),
-            &framed_shapes(b, shape_frame),
-        );
+        let mac = if complex {
+            complex_mac_matrix(
+                &framed_complex(a, shape_frame),
+                &framed_complex(b, shape_frame),
+            )
+        } else {
+            mac_matrix(
+                &framed_shapes(a, shape_frame),
+                &framed_shapes(b, shape_frame),
+            )
+        };
         (Pairing::Mac, mac.clone(), mac)
-    } else if let Some((ga, gb)) = grids {
-        let mac = mac_matrix(&ga, &gb);
+    } else if let Some(mac) = grids {
         let score = mac
             .iter()
             .zip(&energy)
@@ -319,9 +393,9 @@ pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
         .iter()
         .map(|&(i, j)| {
             let (ma, mb) = (&a.result.modes[i], &b.result.modes[j]);
-            let dz = match (ma.damping_ratio, mb.damping_ratio) {
-                (Some(x), Some(y)) => change_pct(x, y),
-                _ => None,
+            let (dz, dz_pp) = match (ma.damping_ratio, mb.damping_ratio) {
+                (Some(x), Some(y)) => (change_pct(x, y), Some(100.0 * (y - x))),
+                _ => (None, None),
             };
             ModePair {
                 mode_a: ma.mode,
@@ -332,7 +406,12 @@ pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
                 frequency_change_pct: change_pct(ma.frequency_hz, mb.frequency_hz),
                 damping_ratio: [ma.damping_ratio, mb.damping_ratio],
                 damping_ratio_change_pct: dz,
+                damping_ratio_change_pp: dz_pp,
                 kind: [ma.kind, mb.kind],
+                strain_energy_fraction: [
+                    ma.strain_energy_fraction.clone(),
+                    mb.strain_energy_fraction.clone(),
+                ],
                 dominant_part: [dominant(ma), dominant(mb)],
             }
         })
@@ -395,6 +474,7 @@ pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
         pairing_method: pairing.description(),
         shape_frame,
         meshes_correspond: correspond,
+        complex_mac: complex && matches!(pairing, Pairing::Mac | Pairing::WingGrid),
         pairs,
         mac_matrix: mac,
         mechanism,

@@ -511,7 +511,8 @@ pub fn comparison_markdown(c: &Comparison) -> String {
     );
     let _ = writeln!(
         s,
-        "| mode A | mode B | MAC | energy similarity | f A [Hz] | f B [Hz] | Δf/f | ζ A [%] | ζ B [%] | Δζ/ζ | strain energy mostly in (A / B) |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        "| mode A | mode B | {} | energy similarity | f A [Hz] | f B [Hz] | Δf/f | ζ A [%] | ζ B [%] | Δζ/ζ | Δζ [pp] | strain energy mostly in (A / B) |\n|---|---|---|---|---|---|---|---|---|---|---|---|",
+        if c.complex_mac { "complex MAC" } else { "MAC" }
     );
     let share = |d: &Option<crate::modal::compare::PartShare>| match d {
         Some(d) => format!("{} {:.0} %", d.part, 100.0 * d.share),
@@ -520,7 +521,7 @@ pub fn comparison_markdown(c: &Comparison) -> String {
     for p in &c.pairs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.3} | {:.4} | {:.4} | {} | {} | {} | {} | {} / {} |",
+            "| {} | {} | {} | {:.3} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} / {} |",
             p.mode_a,
             p.mode_b,
             p.mac
@@ -533,9 +534,48 @@ pub fn comparison_markdown(c: &Comparison) -> String {
             opt_num(p.damping_ratio[0]),
             opt_num(p.damping_ratio[1]),
             opt_pct(p.damping_ratio_change_pct),
+            p.damping_ratio_change_pp
+                .map(|x| format!("{x:+.4}"))
+                .unwrap_or_else(|| "-".into()),
             share(&p.dominant_part[0]),
             share(&p.dominant_part[1])
         );
+    }
+    // Where each pair stores its strain energy: what a change of ζ comes from.
+    let damped = c
+        .pairs
+        .iter()
+        .any(|p| p.damping_ratio_change_pp.is_some_and(|x| x != 0.0));
+    if damped {
+        let _ = writeln!(
+            s,
+            "\nStrain energy share by part, A → B (parts holding at least 1 % in either), beside the damping change it explains:\n\n| mode A | mode B | Δζ [pp] | strain energy share A → B |\n|---|---|---|---|"
+        );
+        for p in &c.pairs {
+            let Some(dz) = p.damping_ratio_change_pp else {
+                continue;
+            };
+            let [ea, eb] = &p.strain_energy_fraction;
+            let parts: std::collections::BTreeSet<&String> = ea.keys().chain(eb.keys()).collect();
+            let cells: Vec<String> = parts
+                .into_iter()
+                .filter_map(|part| {
+                    let (x, y) = (
+                        ea.get(part).copied().unwrap_or(0.0),
+                        eb.get(part).copied().unwrap_or(0.0),
+                    );
+                    (x.max(y) >= 0.01)
+                        .then(|| format!("{part} {:.1} → {:.1} %", 100.0 * x, 100.0 * y))
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "| {} | {} | {dz:+.4} | {} |",
+                p.mode_a,
+                p.mode_b,
+                cells.join("; ")
+            );
+        }
     }
     if let Some(m) = &c.mechanism {
         let _ = writeln!(
@@ -569,7 +609,13 @@ pub fn comparison_markdown(c: &Comparison) -> String {
         }
     }
     if !c.mac_matrix.is_empty() {
-        let _ = writeln!(s, "\nMAC matrix (rows: {}, columns: {}):\n", c.a, c.b);
+        let _ = writeln!(
+            s,
+            "\n{} matrix (rows: {}, columns: {}):\n",
+            if c.complex_mac { "Complex MAC" } else { "MAC" },
+            c.a,
+            c.b
+        );
         for row in &c.mac_matrix {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.3}")).collect();
             let _ = writeln!(s, "    {}", cells.join("  "));
