@@ -98,7 +98,8 @@ fn complex_shape_of_the_dashpot_chain_matches_the_equation_of_motion() {
 
 #[test]
 fn reports_carry_complex_shapes_and_real_modes_keep_their_output() {
-    let dir = std::env::temp_dir().join(format!("flapmodal-complex-outputs-{}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("flapmodal-complex-outputs-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     // Damped: complex_shapes.csv, Re/Im point fields, Re ψ and Im ψ figures.
     let damped = analyse(&chain(Some(10.0)), DampingChoice::Auto);
@@ -107,7 +108,12 @@ fn reports_carry_complex_shapes_and_real_modes_keep_their_output() {
     assert!(csv.starts_with("mode,node,x,y,z,ux_magnitude"));
     assert_eq!(csv.lines().count(), 1 + 2 * 2);
     let vtu = std::fs::read_to_string(out.join("mode_1.vtu")).unwrap();
-    for field in ["\"displacement\"", "\"displacement_imag\"", "\"rotation_imag\"", "\"displacement_phase_deg\""] {
+    for field in [
+        "\"displacement\"",
+        "\"displacement_imag\"",
+        "\"rotation_imag\"",
+        "\"displacement_phase_deg\"",
+    ] {
         assert!(vtu.contains(field), "{field}");
     }
     let all = std::fs::read_to_string(out.join("modes.vtu")).unwrap();
@@ -164,8 +170,14 @@ fn compare_pairs_complex_modes_and_reports_the_damping_change_both_ways() {
         let (za, zb) = (p.damping_ratio[0].unwrap(), p.damping_ratio[1].unwrap());
         assert!((p.damping_ratio_change_pp.unwrap() - 100.0 * (zb - za)).abs() < 1e-12);
         assert!((p.damping_ratio_change_pct.unwrap() - 100.0 * (zb - za) / za).abs() < 1e-9);
-        assert_eq!(p.strain_energy_fraction[0], a.result.modes[i].strain_energy_fraction);
-        assert_eq!(p.strain_energy_fraction[1], b.result.modes[i].strain_energy_fraction);
+        assert_eq!(
+            p.strain_energy_fraction[0],
+            a.result.modes[i].strain_energy_fraction
+        );
+        assert_eq!(
+            p.strain_energy_fraction[1],
+            b.result.modes[i].strain_energy_fraction
+        );
         assert!(p.kind.iter().all(|k| *k == ModeKind::Elastic));
     }
     // A design against itself: complex MAC 1 on the diagonal, no change.

@@ -86,12 +86,20 @@ fn arnoldi_matches_the_quartic_of_the_two_dof_dashpot_chain() {
         (-2.051_973_900, 79.631_759_734),
     ];
     let a = run(&dashpot_chain(), &options(ComplexMethod::Arnoldi, None));
-    assert!(a.result.complex_modes.as_deref().unwrap().contains("Arnoldi"));
+    assert!(a
+        .result
+        .complex_modes
+        .as_deref()
+        .unwrap()
+        .contains("Arnoldi"));
     let modes = oscillating(&a);
     assert_eq!(modes.len(), 2);
     for (m, (re, im)) in modes.iter().zip(exact) {
         let (lr, li) = lambda(m);
-        assert!((lr - re).abs() < 1e-8 && (li - im).abs() < 1e-8, "{lr} {li}");
+        assert!(
+            (lr - re).abs() < 1e-8 && (li - im).abs() < 1e-8,
+            "{lr} {li}"
+        );
     }
 }
 
@@ -200,9 +208,8 @@ fn convergence(v: &Design, file: &str, sizes: &[usize]) -> Vec<(usize, f64, f64)
     sizes
         .iter()
         .map(|&b| {
-            let p =
-                modal::analyze_design(v, file, &options(ComplexMethod::Projection, Some(b)))
-                    .unwrap();
+            let p = modal::analyze_design(v, file, &options(ComplexMethod::Projection, Some(b)))
+                .unwrap();
             let (dl, dz) = differences(&p, &reference);
             eprintln!(
                 "{file}: projection on {b} modes ({}): |Δλ|/|λ| {dl:.2e}, Δζ/ζ {dz:.2e}",
@@ -256,12 +263,7 @@ fn projection_converges_to_the_arnoldi_solve_on_the_shipped_damped_actuator() {
     assert_converges(&table, modal::complex::projection_modes(6));
     // The flapping mode's ζ by the default projection, against the Arnoldi's, in print for the
     // README's table.
-    let a = modal::analyze_design(
-        &design,
-        path,
-        &options(ComplexMethod::Arnoldi, None),
-    )
-    .unwrap();
+    let a = modal::analyze_design(&design, path, &options(ComplexMethod::Arnoldi, None)).unwrap();
     let first = oscillating(&a)[0];
     eprintln!(
         "baseline-damped, Arnoldi: mode 1 f = {:.6} Hz, ζ = {:.9}",

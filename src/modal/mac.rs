@@ -57,10 +57,7 @@ pub fn complex_mac(a: (&[f64], &[f64]), b: (&[f64], &[f64])) -> f64 {
 }
 
 /// Complex MAC matrix: rows are the shapes of `a`, columns those of `b`, each (real, imaginary).
-pub fn complex_mac_matrix(
-    a: &[(Vec<f64>, Vec<f64>)],
-    b: &[(Vec<f64>, Vec<f64>)],
-) -> Vec<Vec<f64>> {
+pub fn complex_mac_matrix(a: &[(Vec<f64>, Vec<f64>)], b: &[(Vec<f64>, Vec<f64>)]) -> Vec<Vec<f64>> {
     a.iter()
         .map(|x| {
             b.iter()

@@ -356,7 +356,9 @@ pub fn complex_shapes_csv(analysis: &crate::modal::ModalAnalysis) -> Option<Stri
         for (node, (mag, ph)) in report.magnitude.iter().zip(&report.phase_deg).enumerate() {
             let p = analysis.mesh.nodes[node];
             let _ = write!(s, "{},{node}", mode.mode);
-            for v in [p[0], p[1], p[2], mag[0], mag[1], mag[2], ph[0], ph[1], ph[2]] {
+            for v in [
+                p[0], p[1], p[2], mag[0], mag[1], mag[2], ph[0], ph[1], ph[2],
+            ] {
                 let _ = write!(s, ",{}", csv_number(v));
             }
             s.push('\n');

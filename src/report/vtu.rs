@@ -142,7 +142,13 @@ fn write_all_modes(
         float_array(&mut all, &format!("{name}_rotation"), 3, nodal(shape, 3), 8);
         if let Some(im) = imag[i] {
             float_array(&mut all, &format!("{name}_imag"), 3, nodal(im, 0), 8);
-            float_array(&mut all, &format!("{name}_rotation_imag"), 3, nodal(im, 3), 8);
+            float_array(
+                &mut all,
+                &format!("{name}_rotation_imag"),
+                3,
+                nodal(im, 3),
+                8,
+            );
         }
     }
     all.push_str("      </PointData>\n");
@@ -191,7 +197,12 @@ fn write_one_mode(
                     .chunks_exact(DOFS_PER_NODE)
                     .zip(im.chunks_exact(DOFS_PER_NODE))
             };
-            let magnitude = pairs().map(|(r, m)| (0..3).map(|d| r[d] * r[d] + m[d] * m[d]).sum::<f64>().sqrt());
+            let magnitude = pairs().map(|(r, m)| {
+                (0..3)
+                    .map(|d| r[d] * r[d] + m[d] * m[d])
+                    .sum::<f64>()
+                    .sqrt()
+            });
             float_array(&mut s, "displacement_magnitude", 1, magnitude, 8);
             let phase = pairs().flat_map(|(r, m)| {
                 (0..3).map(move |d| {

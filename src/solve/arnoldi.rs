@@ -203,7 +203,7 @@ pub fn quadratic_eigen_arnoldi(
         return Err(SolveError::Empty);
     }
     let all_finite = |a: &CsMat<f64>| a.data().iter().all(|v| v.is_finite());
-    if !all_finite(m) || !all_finite(c) || !all_finite(k) || !k_loss.is_none_or(all_finite) {
+    if !all_finite(m) || !all_finite(c) || !all_finite(k) || !k_loss.map_or(true, all_finite) {
         return Err(SolveError::NonFinite);
     }
     let shifts = imaginary_axis_shifts(targets);
@@ -472,10 +472,7 @@ fn arnoldi_at(
                     phi.iter_mut().for_each(|z| *z /= pn);
                     pairs.push((sigma + c64::new(1.0, 0.0) / theta, r, phi));
                 }
-                return Ok(ShiftResult {
-                    pairs,
-                    basis: size,
-                });
+                return Ok(ShiftResult { pairs, basis: size });
             }
         }
     }
