@@ -356,6 +356,9 @@ fn cli_compare_json_has_the_contract_keys() {
         "frequency_change_pct",
         "damping_ratio",
         "damping_ratio_change_pct",
+        // Issue 13: Δζ in percentage points and the energy shares that explain it.
+        "damping_ratio_change_pp",
+        "strain_energy_fraction",
         // Beyond the issue's contract: what each mode is and where its energy sits.
         "kind",
         "dominant_part",
