@@ -27,8 +27,12 @@
 //! reports is its best real approximation, `Re(e^{−iθ}ψ)` with `θ = ½ arg(ψᵀMψ)`,
 //! mass-normalised.
 //!
-//! **Methods.** [`ComplexMethod::Full`]: the dense quadratic problem on all reduced DOFs
-//! ([`crate::solve::quadratic`]), exact to round-off, for models up to [`FULL_MAX_DOFS`].
+//! **Methods.** [`ComplexMethod::Dense`]: the dense quadratic problem on all reduced DOFs
+//! ([`crate::solve::quadratic`]), exact to round-off, the automatic choice for models up to
+//! [`FULL_MAX_DOFS`]. [`ComplexMethod::Arnoldi`]: shift-invert Arnoldi on the linearised pencil
+//! ([`crate::solve::arnoldi`]), one sparse complex LU per shift, the shifts on the imaginary axis
+//! at the wanted modes' undamped frequencies — the full solve of large models
+//! ([`ComplexMethod::Full`] takes it above [`FULL_MAX_DOFS`]), which checks the projection.
 //! [`ComplexMethod::Projection`] (the method for large models, as ANSYS QRDAMP and Nastran's
 //! modal complex eigenvalue solution): the basis is the undamped modes solved
 //! ([`projection_modes`]: twice the requested number plus four by default) and static
@@ -36,8 +40,14 @@
 //! cannot represent — each damper's pattern `b` and `K_ηφᵢ` for each retained mode — with the
 //! retained modes' content removed from f first, then M-orthonormalised (vectors that add less
 //! than 10⁻⁸ of their norm are dropped). The reduced quadratic problem is solved densely and
-//! its roots lifted. A basis of every mode is exact; `tests/damping.rs` shows the convergence
-//! with the basis size against the full solve.
+//! its roots lifted. A basis of every mode is exact; `tests/damping.rs` and
+//! `tests/complex_solvers.rs` show the convergence with the basis size against the full solve
+//! (on the shipped 1,162-DOF damped actuator the default basis is within 6·10⁻⁷ in |λ| and
+//! 3·10⁻⁶ in ζ of the Arnoldi solve). Large models use the projection by default: the full
+//! solve costs several times more for a difference far below any damping model's uncertainty.
+//!
+//! **Shapes.** Besides the real approximation, each complex mode keeps its complex shape
+//! ([`ComplexShape`]) for the reports and for `compare`'s complex MAC.
 
 use std::f64::consts::PI;
 
