@@ -359,6 +359,7 @@ fn cli_compare_json_has_the_contract_keys() {
         // Issue 13: Δζ in percentage points and the energy shares that explain it.
         "damping_ratio_change_pp",
         "strain_energy_fraction",
+        "kinetic_energy_fraction",
         // Beyond the issue's contract: what each mode is and where its energy sits.
         "kind",
         "dominant_part",

@@ -188,7 +188,7 @@ fn compare_pairs_complex_modes_and_reports_the_damping_change_both_ways() {
     }
     let md = report::comparison_markdown(&c);
     assert!(md.contains("complex MAC") && md.contains("Δζ [pp]"));
-    assert!(md.contains("strain energy share A → B"));
+    assert!(md.contains("strain energy share A → B") && md.contains("kinetic energy share A → B"));
     // Real modes keep the real MAC.
     let plain = analyse(&chain(None), DampingChoice::Auto);
     assert!(!modal::compare::compare(&plain, &plain).complex_mac);

@@ -25,7 +25,8 @@
 //! Changes are in percent relative to A; the damping ratio's change is given both relative
 //! (`damping_ratio_change_pct`, (ζ_B − ζ_A)/ζ_A) and in percentage points of critical damping
 //! (`damping_ratio_change_pp`, 100(ζ_B − ζ_A)), beside each mode's strain energy share by part
-//! — where a mode stores its energy is what its damping depends on (a loss factor η on a part
+//! and kinetic energy shares by part — where a mode stores its energy is what its damping
+//! depends on (a loss factor η on a part
 //! holding the share eₚ contributes about ηeₚ/2 to ζ).
 
 use std::collections::BTreeMap;
@@ -97,6 +98,9 @@ pub struct ModePair {
     pub kind: [ModeKind; 2],
     /// Each mode's strain energy share by part (A, B), which explains its damping change.
     pub strain_energy_fraction: [BTreeMap<String, f64>; 2],
+    /// Each mode's kinetic energy share by part (A, B): what mass-proportional and component
+    /// modal damping follow.
+    pub kinetic_energy_fraction: [BTreeMap<String, f64>; 2],
     /// The part holding the largest share of each mode's strain energy (`null` for rigid
     /// modes): tells which pair is the flapping (mechanism-driven) mode and which are the wing's.
     pub dominant_part: [Option<PartShare>; 2],
@@ -411,6 +415,10 @@ pub fn compare(a: &ModalAnalysis, b: &ModalAnalysis) -> Comparison {
                 strain_energy_fraction: [
                     ma.strain_energy_fraction.clone(),
                     mb.strain_energy_fraction.clone(),
+                ],
+                kinetic_energy_fraction: [
+                    ma.kinetic_energy_fraction.clone(),
+                    mb.kinetic_energy_fraction.clone(),
                 ],
                 dominant_part: [dominant(ma), dominant(mb)],
             }

@@ -568,31 +568,39 @@ pub fn comparison_markdown(c: &Comparison) -> String {
     if damped {
         let _ = writeln!(
             s,
-            "\nStrain energy share by part, A → B (parts holding at least 1 % in either), beside the damping change it explains:\n\n| mode A | mode B | Δζ [pp] | strain energy share A → B |\n|---|---|---|---|"
+            "\nEnergy shares by part, A → B (parts holding at least 1 % in either), beside the damping change they explain:\n\n| mode A | mode B | Δζ [pp] | strain energy share A → B | kinetic energy share A → B |\n|---|---|---|---|---|"
         );
         for p in &c.pairs {
             let Some(dz) = p.damping_ratio_change_pp else {
                 continue;
             };
-            let [ea, eb] = &p.strain_energy_fraction;
-            let parts: std::collections::BTreeSet<&String> = ea.keys().chain(eb.keys()).collect();
-            let cells: Vec<String> = parts
-                .into_iter()
-                .filter_map(|part| {
-                    let (x, y) = (
-                        ea.get(part).copied().unwrap_or(0.0),
-                        eb.get(part).copied().unwrap_or(0.0),
-                    );
-                    (x.max(y) >= 0.01)
-                        .then(|| format!("{part} {:.1} → {:.1} %", 100.0 * x, 100.0 * y))
-                })
-                .collect();
+            let shares = |[ea, eb]: &[std::collections::BTreeMap<String, f64>; 2]| {
+                let parts: std::collections::BTreeSet<&String> =
+                    ea.keys().chain(eb.keys()).collect();
+                let cells: Vec<String> = parts
+                    .into_iter()
+                    .filter_map(|part| {
+                        let (x, y) = (
+                            ea.get(part).copied().unwrap_or(0.0),
+                            eb.get(part).copied().unwrap_or(0.0),
+                        );
+                        (x.max(y) >= 0.01)
+                            .then(|| format!("{part} {:.1} → {:.1} %", 100.0 * x, 100.0 * y))
+                    })
+                    .collect();
+                if cells.is_empty() {
+                    "–".to_string()
+                } else {
+                    cells.join("; ")
+                }
+            };
             let _ = writeln!(
                 s,
-                "| {} | {} | {dz:+.4} | {} |",
+                "| {} | {} | {dz:+.4} | {} | {} |",
                 p.mode_a,
                 p.mode_b,
-                cells.join("; ")
+                shares(&p.strain_energy_fraction),
+                shares(&p.kinetic_energy_fraction)
             );
         }
     }
