@@ -27,8 +27,12 @@
 //! reports is its best real approximation, `Re(e^{−iθ}ψ)` with `θ = ½ arg(ψᵀMψ)`,
 //! mass-normalised.
 //!
-//! **Methods.** [`ComplexMethod::Full`]: the dense quadratic problem on all reduced DOFs
-//! ([`crate::solve::quadratic`]), exact to round-off, for models up to [`FULL_MAX_DOFS`].
+//! **Methods.** [`ComplexMethod::Dense`]: the dense quadratic problem on all reduced DOFs
+//! ([`crate::solve::quadratic`]), exact to round-off, the automatic choice for models up to
+//! [`FULL_MAX_DOFS`]. [`ComplexMethod::Arnoldi`]: shift-invert Arnoldi on the linearised pencil
+//! ([`crate::solve::arnoldi`]), one sparse complex LU per shift, the shifts on the imaginary axis
+//! at the wanted modes' undamped frequencies — the full solve of large models
+//! ([`ComplexMethod::Full`] takes it above [`FULL_MAX_DOFS`]), which checks the projection.
 //! [`ComplexMethod::Projection`] (the method for large models, as ANSYS QRDAMP and Nastran's
 //! modal complex eigenvalue solution): the basis is the undamped modes solved
 //! ([`projection_modes`]: twice the requested number plus four by default) and static
@@ -37,8 +41,14 @@
 //! ([`crate::assembly::component_modes`]) for each retained mode — with the
 //! retained modes' content removed from f first, then M-orthonormalised (vectors that add less
 //! than 10⁻⁸ of their norm are dropped). The reduced quadratic problem is solved densely and
-//! its roots lifted. A basis of every mode is exact; `tests/damping.rs` shows the convergence
-//! with the basis size against the full solve.
+//! its roots lifted. A basis of every mode is exact; `tests/damping.rs` and
+//! `tests/complex_solvers.rs` show the convergence with the basis size against the full solve
+//! (on the shipped 1,162-DOF damped actuator the default basis is within 6·10⁻⁷ in |λ| and
+//! 3·10⁻⁶ in ζ of the Arnoldi solve). Large models use the projection by default: the full
+//! solve costs several times more for a difference far below any damping model's uncertainty.
+//!
+//! **Shapes.** Besides the real approximation, each complex mode keeps its complex shape
+//! ([`ComplexShape`]) for the reports and for `compare`'s complex MAC.
 
 use std::f64::consts::PI;
 
@@ -54,6 +64,15 @@ use crate::solve::quadratic::{quadratic_eigen_dense, shifted_solve};
 
 /// Largest reduced model the automatic choice solves by the full dense quadratic problem.
 pub const FULL_MAX_DOFS: usize = 200;
+
+/// Relative |Δλ| within which the projection with its default basis ([`projection_modes`] plus
+/// the static correction vectors) agrees with the full solve on the verification models
+/// (tests/complex_solvers.rs): far below the discretisation error of any mesh.
+pub const PROJECTION_FREQUENCY_AGREEMENT: f64 = 1e-6;
+
+/// Relative error of ζ within which the default projection agrees with the full solve: 0.1 %
+/// of the damping ratio, far below the uncertainty of any damping model.
+pub const PROJECTION_ZETA_AGREEMENT: f64 = 1e-3;
 
 /// `|Im λ| / |λ|` below which a root is real (overdamped).
 pub const REAL_ROOT_TOLERANCE: f64 = 1e-7;
@@ -75,17 +94,22 @@ pub enum DampingChoice {
     Complex,
 }
 
-/// How complex modes are computed.
+/// How complex modes are computed (`analyze --complex-solver`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ComplexMethod {
-    /// Full up to [`FULL_MAX_DOFS`] reduced DOFs, projection above.
+    /// The dense full solve up to [`FULL_MAX_DOFS`] reduced DOFs, projection above.
     #[default]
     Auto,
-    /// Dense quadratic problem on all reduced DOFs.
+    /// A full solve: dense up to [`FULL_MAX_DOFS`] reduced DOFs, shift-invert Arnoldi above.
     Full,
     /// Undamped modes plus static correction vectors.
     Projection,
+    /// The dense quadratic problem on all reduced DOFs, whatever the size.
+    Dense,
+    /// Shift-invert Arnoldi on the linearised pencil ([`crate::solve::arnoldi`]), whatever the
+    /// size.
+    Arnoldi,
 }
 
 /// Where a mode's damping ratio comes from.
@@ -126,10 +150,105 @@ pub struct UndampedModes<'a> {
     pub vectors: &'a Mat<f64>,
 }
 
+/// A complex mode shape ψ on all nodal DOFs (`6 × nodes`, the layout of the real shapes),
+/// normalised so that `ψᴴMψ = 1` and its largest nodal translation component is real and
+/// positive: `Re ψ` is then the shape at the instant that component peaks, and the physical
+/// motion is `Re(ψ e^{λt})`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComplexShape {
+    pub re: Vec<f64>,
+    pub im: Vec<f64>,
+}
+
+/// The per-node magnitude and phase of a complex shape's translations (`modal.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComplexShapeReport {
+    /// How the shape is scaled and rotated.
+    pub normalisation: String,
+    /// The node and direction ("ux", "uy", "uz") of the largest translation component, whose
+    /// phase is 0.
+    pub reference_node: usize,
+    pub reference_direction: String,
+    /// |ψ| of ux, uy, uz per node (node order of the mesh), m·kg^-½.
+    pub magnitude: Vec<[f64; 3]>,
+    /// arg ψ of ux, uy, uz per node, degrees in (−180, 180]; 0 where the magnitude is zero.
+    pub phase_deg: Vec<[f64; 3]>,
+}
+
+/// The normalisation every complex shape carries, in words.
+pub const COMPLEX_SHAPE_NORMALISATION: &str =
+    "ψᴴMψ = 1, largest translation component real and positive";
+
+impl ComplexShape {
+    /// Normalises `(re, im)` on all nodal DOFs with its Hermitian modal mass `mass = ψᴴMψ`.
+    fn normalised(mut re: Vec<f64>, mut im: Vec<f64>, mass: f64) -> Self {
+        let (mut best, mut at) = (0.0, None);
+        for i in 0..re.len() {
+            if i % crate::element::DOFS_PER_NODE < 3 {
+                let a = re[i] * re[i] + im[i] * im[i];
+                if a > best {
+                    best = a;
+                    at = Some(i);
+                }
+            }
+        }
+        let rot = at.map_or(c64::new(1.0, 0.0), |i| {
+            c64::new(re[i], -im[i]) / best.sqrt()
+        });
+        let scale = if mass > 0.0 { 1.0 / mass.sqrt() } else { 1.0 };
+        for (r, m) in re.iter_mut().zip(im.iter_mut()) {
+            let z = c64::new(*r, *m) * rot * scale;
+            *r = z.re;
+            *m = z.im;
+        }
+        if let Some(i) = at {
+            im[i] = 0.0;
+        }
+        Self { re, im }
+    }
+
+    /// Per-node magnitude and phase of the translations.
+    pub fn report(&self) -> ComplexShapeReport {
+        let dofs = crate::element::DOFS_PER_NODE;
+        let nodes = self.re.len() / dofs;
+        let mut magnitude = Vec::with_capacity(nodes);
+        let mut phase_deg = Vec::with_capacity(nodes);
+        let (mut best, mut reference) = (0.0, (0, 0));
+        for n in 0..nodes {
+            let mut mag = [0.0; 3];
+            let mut ph = [0.0; 3];
+            for d in 0..3 {
+                let z = c64::new(self.re[n * dofs + d], self.im[n * dofs + d]);
+                mag[d] = z.norm();
+                ph[d] = if mag[d] > 0.0 {
+                    z.im.atan2(z.re).to_degrees()
+                } else {
+                    0.0
+                };
+                if mag[d] > best {
+                    best = mag[d];
+                    reference = (n, d);
+                }
+            }
+            magnitude.push(mag);
+            phase_deg.push(ph);
+        }
+        ComplexShapeReport {
+            normalisation: COMPLEX_SHAPE_NORMALISATION.to_string(),
+            reference_node: reference.0,
+            reference_direction: ["ux", "uy", "uz"][reference.1].to_string(),
+            magnitude,
+            phase_deg,
+        }
+    }
+}
+
 /// The complex modes replacing the elastic real ones, with their shapes on all nodal DOFs.
 pub struct ComplexModes {
     pub modes: Vec<Mode>,
     pub shapes: Vec<Vec<f64>>,
+    /// `None` for the rigid modes.
+    pub complex_shapes: Vec<Option<ComplexShape>>,
     pub warnings: Vec<String>,
     /// "full" or "projection (N modes + R static correction vectors)".
     pub method: String,
@@ -225,12 +344,49 @@ pub fn complex_modes(
     } else {
         -0.5 * omega_low
     };
-    let use_full = match method {
-        ComplexMethod::Full => true,
-        ComplexMethod::Projection => false,
-        ComplexMethod::Auto => n <= FULL_MAX_DOFS,
+    let path = match method {
+        ComplexMethod::Dense => ComplexMethod::Dense,
+        ComplexMethod::Arnoldi => ComplexMethod::Arnoldi,
+        ComplexMethod::Projection => ComplexMethod::Projection,
+        ComplexMethod::Full if n <= FULL_MAX_DOFS => ComplexMethod::Dense,
+        ComplexMethod::Full => ComplexMethod::Arnoldi,
+        ComplexMethod::Auto if n <= FULL_MAX_DOFS => ComplexMethod::Dense,
+        ComplexMethod::Auto => ComplexMethod::Projection,
     };
-    let (roots, method_name) = if use_full {
+    let wanted = requested.saturating_sub(rigid.len());
+    let (roots, method_name) = if path == ComplexMethod::Arnoldi {
+        // Shifts at the undamped frequencies of the wanted elastic modes and two more (damping
+        // may reorder neighbouring roots in |λ|); nearest the target of an `--around-hz` search.
+        let mut targets: Vec<f64> = elastic
+            .iter()
+            .map(|&i| undamped.modes[i].angular_frequency)
+            .filter(|w| *w > 0.0)
+            .collect();
+        if let Some(t) = target_omega {
+            targets.sort_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()));
+        }
+        targets.truncate(wanted + 2);
+        let found = crate::solve::arnoldi::quadratic_eigen_arnoldi(
+            &system.m,
+            &c,
+            &system.k,
+            kl.as_ref(),
+            &targets,
+        )
+        .map_err(solve_err)?;
+        let shifts = found.shifts.len();
+        let largest = found.shifts.iter().map(|r| r.basis).max().unwrap_or(0);
+        (
+            Roots {
+                values: found.roots.values,
+                vectors: found.roots.vectors,
+            },
+            format!(
+                "full (shift-invert Arnoldi: {shifts} shift{} on the imaginary axis, one sparse LU each, largest basis {largest})",
+                if shifts == 1 { "" } else { "s" }
+            ),
+        )
+    } else if path == ComplexMethod::Dense {
         let m = dense(&system.m);
         let cd = dense(&c);
         let kd = dense(&system.k);
@@ -349,7 +505,6 @@ pub fn complex_modes(
             .total_cmp(&distance(b))
             .then(a.lambda.im.total_cmp(&b.lambda.im))
     });
-    let wanted = requested.saturating_sub(rigid.len());
     let mut chosen: Vec<Root> = Vec::new();
     let mut oscillating = 0;
     for r in kept {
@@ -380,6 +535,7 @@ pub fn complex_modes(
         .iter()
         .map(|&i| system.reduction.expand(undamped.vectors.col_as_slice(i)))
         .collect();
+    let mut complex_shapes: Vec<Option<ComplexShape>> = vec![None; shapes.len()];
     let mphi: Vec<Vec<f64>> = elastic
         .iter()
         .map(|&i| sp_mul(&system.m, undamped.vectors.col_as_slice(i)))
@@ -418,6 +574,7 @@ pub fn complex_modes(
             Some(a) => (sp_mul(a, &re), sp_mul(a, &im)),
             None => (vec![0.0; n], vec![0.0; n]),
         };
+        let hermitian_mass = dot(&re, &mre) + dot(&im, &mim);
         let l2 = lambda * lambda;
         let mut res = 0.0;
         for r in 0..n {
@@ -476,8 +633,15 @@ pub fn complex_modes(
                 mode.frequency_hz
             ));
         }
+        let shape = ComplexShape::normalised(
+            system.reduction.expand(&re),
+            system.reduction.expand(&im),
+            hermitian_mass,
+        );
+        mode.complex_shape = Some(shape.report());
         modes.push(mode);
         shapes.push(system.reduction.expand(&real));
+        complex_shapes.push(Some(shape));
     }
     // Consecutive numbers in ascending |λ|; an `--around-hz` search starts from the global
     // number of the lowest undamped mode the kept roots pair with.
@@ -491,6 +655,7 @@ pub fn complex_modes(
     Ok(ComplexModes {
         modes,
         shapes,
+        complex_shapes,
         warnings,
         method: method_name,
     })

@@ -399,6 +399,36 @@ pub fn modes_table(result: &ModalResult) -> String {
     s
 }
 
+/// `complex_shapes.csv`: one row per node of every complex mode — the magnitude and phase
+/// (degrees) of its ux, uy, uz, normalised as [`crate::modal::complex::ComplexShape`] states
+/// (`ψᴴMψ = 1`, largest translation component real and positive). `None` when the analysis has
+/// no complex modes (proportional damping: the report is unchanged).
+pub fn complex_shapes_csv(analysis: &crate::modal::ModalAnalysis) -> Option<String> {
+    if analysis.complex_shapes.iter().all(Option::is_none) {
+        return None;
+    }
+    let mut s = String::from(
+        "mode,node,x,y,z,ux_magnitude,uy_magnitude,uz_magnitude,ux_phase_deg,uy_phase_deg,uz_phase_deg\n",
+    );
+    for (mode, shape) in analysis.result.modes.iter().zip(&analysis.complex_shapes) {
+        let Some(shape) = shape else {
+            continue;
+        };
+        let report = shape.report();
+        for (node, (mag, ph)) in report.magnitude.iter().zip(&report.phase_deg).enumerate() {
+            let p = analysis.mesh.nodes[node];
+            let _ = write!(s, "{},{node}", mode.mode);
+            for v in [
+                p[0], p[1], p[2], mag[0], mag[1], mag[2], ph[0], ph[1], ph[2],
+            ] {
+                let _ = write!(s, ",{}", csv_number(v));
+            }
+            s.push('\n');
+        }
+    }
+    Some(s)
+}
+
 /// Number of mode shapes drawn in a design report.
 pub const FIGURE_MODES: usize = 3;
 
@@ -415,11 +445,34 @@ pub fn write_modal_report(
     write_owned_report_dir(out, &result.name, "modal.json", |dir| {
         write_atomic(&dir.join("modal.json"), to_json(result).as_bytes())?;
         write_atomic(&dir.join("modes.csv"), modes_csv(result).as_bytes())?;
+        if let Some(csv) = complex_shapes_csv(analysis) {
+            write_atomic(&dir.join("complex_shapes.csv"), csv.as_bytes())?;
+        }
         let frequencies: Vec<f64> = result.modes.iter().map(|m| m.frequency_hz).collect();
+        // Complex modes go to ParaView as Re ψ and Im ψ; real modes as their shapes.
+        let vtu_shapes: Vec<Vec<f64>> = analysis
+            .shapes
+            .iter()
+            .zip(&analysis.complex_shapes)
+            .map(|(s, c)| c.as_ref().map_or_else(|| s.clone(), |c| c.re.clone()))
+            .collect();
+        let vtu_imag: Vec<Option<Vec<f64>>> = analysis
+            .complex_shapes
+            .iter()
+            .map(|c| c.as_ref().map(|c| c.im.clone()))
+            .collect();
         // Figures and ParaView files are independent, and both slow on a large mesh.
         let (figures, vtu_written) = rayon::join(
             || plot::write_modal_figures(dir, analysis, FIGURE_MODES),
-            || vtu::write_modes_vtu(dir, &analysis.mesh, &analysis.shapes, &frequencies),
+            || {
+                vtu::write_complex_modes_vtu(
+                    dir,
+                    &analysis.mesh,
+                    &vtu_shapes,
+                    &vtu_imag,
+                    &frequencies,
+                )
+            },
         );
         let mut figures = figures?;
         vtu_written?;
@@ -522,7 +575,8 @@ pub fn comparison_markdown(c: &Comparison) -> String {
     );
     let _ = writeln!(
         s,
-        "| mode A | mode B | MAC | energy similarity | f A [Hz] | f B [Hz] | Δf/f | ζ A [%] | ζ B [%] | Δζ/ζ | strain energy mostly in (A / B) |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        "| mode A | mode B | {} | energy similarity | f A [Hz] | f B [Hz] | Δf/f | ζ A [%] | ζ B [%] | Δζ/ζ | Δζ [pp] | strain energy mostly in (A / B) |\n|---|---|---|---|---|---|---|---|---|---|---|---|",
+        if c.complex_mac { "complex MAC" } else { "MAC" }
     );
     let share = |d: &Option<crate::modal::compare::PartShare>| match d {
         Some(d) => format!("{} {:.0} %", d.part, 100.0 * d.share),
@@ -531,7 +585,7 @@ pub fn comparison_markdown(c: &Comparison) -> String {
     for p in &c.pairs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.3} | {:.4} | {:.4} | {} | {} | {} | {} | {} / {} |",
+            "| {} | {} | {} | {:.3} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} / {} |",
             p.mode_a,
             p.mode_b,
             p.mac
@@ -544,9 +598,56 @@ pub fn comparison_markdown(c: &Comparison) -> String {
             opt_num(p.damping_ratio[0]),
             opt_num(p.damping_ratio[1]),
             opt_pct(p.damping_ratio_change_pct),
+            p.damping_ratio_change_pp
+                .map(|x| format!("{x:+.4}"))
+                .unwrap_or_else(|| "-".into()),
             share(&p.dominant_part[0]),
             share(&p.dominant_part[1])
         );
+    }
+    // Where each pair stores its strain energy: what a change of ζ comes from.
+    let damped = c
+        .pairs
+        .iter()
+        .any(|p| p.damping_ratio_change_pp.is_some_and(|x| x != 0.0));
+    if damped {
+        let _ = writeln!(
+            s,
+            "\nEnergy shares by part, A → B (parts holding at least 1 % in either), beside the damping change they explain:\n\n| mode A | mode B | Δζ [pp] | strain energy share A → B | kinetic energy share A → B |\n|---|---|---|---|---|"
+        );
+        for p in &c.pairs {
+            let Some(dz) = p.damping_ratio_change_pp else {
+                continue;
+            };
+            let shares = |[ea, eb]: &[std::collections::BTreeMap<String, f64>; 2]| {
+                let parts: std::collections::BTreeSet<&String> =
+                    ea.keys().chain(eb.keys()).collect();
+                let cells: Vec<String> = parts
+                    .into_iter()
+                    .filter_map(|part| {
+                        let (x, y) = (
+                            ea.get(part).copied().unwrap_or(0.0),
+                            eb.get(part).copied().unwrap_or(0.0),
+                        );
+                        (x.max(y) >= 0.01)
+                            .then(|| format!("{part} {:.1} → {:.1} %", 100.0 * x, 100.0 * y))
+                    })
+                    .collect();
+                if cells.is_empty() {
+                    "–".to_string()
+                } else {
+                    cells.join("; ")
+                }
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {dz:+.4} | {} | {} |",
+                p.mode_a,
+                p.mode_b,
+                shares(&p.strain_energy_fraction),
+                shares(&p.kinetic_energy_fraction)
+            );
+        }
     }
     if let Some(m) = &c.mechanism {
         let _ = writeln!(
@@ -580,7 +681,13 @@ pub fn comparison_markdown(c: &Comparison) -> String {
         }
     }
     if !c.mac_matrix.is_empty() {
-        let _ = writeln!(s, "\nMAC matrix (rows: {}, columns: {}):\n", c.a, c.b);
+        let _ = writeln!(
+            s,
+            "\n{} matrix (rows: {}, columns: {}):\n",
+            if c.complex_mac { "Complex MAC" } else { "MAC" },
+            c.a,
+            c.b
+        );
         for row in &c.mac_matrix {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.3}")).collect();
             let _ = writeln!(s, "    {}", cells.join("  "));
