@@ -1,7 +1,8 @@
 //! The requirements loader of `optimize`: raw bytes (first byte even) or the shipped
 //! cases/requirements.json with structure-aware mutations (first byte odd). Valid requirements
 //! go on to a tiny NSGA-II run (population 4, 2 generations) and the generated baseline and
-//! compromise designs are validated and expanded; bit 1 of the first byte sets `hold_nominal`.
+//! compromise designs are validated and expanded; bit 1 of the first byte sets `hold_nominal`,
+//! bit 2 adds the structural section of cases/requirements-dynamics.json.
 //! Never a panic; the JSON has no NaN/Inf; plausibility warnings are never empty or NaN.
 #![no_main]
 use arbitrary::Unstructured;
@@ -26,6 +27,14 @@ fuzz_target!(|data: &[u8]| {
         // Bit 1 of the first byte holds K and ψ exactly (the one-parameter family search).
         if first & 2 != 0 {
             v["hold_nominal"] = true.into();
+        }
+        // Bit 2 adds the `structural` section of cases/requirements-dynamics.json (modal
+        // constraints and objectives evaluated on every design), mutated like the rest.
+        if first & 4 != 0 {
+            let dynamics: serde_json::Value =
+                serde_json::from_str(include_str!("../../cases/requirements-dynamics.json"))
+                    .expect("shipped");
+            v["structural"] = dynamics["structural"].clone();
         }
         if flapmodal_fuzz::mutate(&mut v, &mut u).is_err() {
             return;

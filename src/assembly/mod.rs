@@ -276,7 +276,7 @@ pub(crate) fn with_shell_element<R>(
 
 /// Joints and rigid links first, then supports (so a support on a slave DOF lands on its
 /// master).
-fn constraint_equations(
+pub(crate) fn constraint_equations(
     design: &Design,
     mesh: &Mesh,
     file: &str,

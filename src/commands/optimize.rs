@@ -311,6 +311,7 @@ fn optimize_actuator(
             report::to_json(&compromise).as_bytes(),
         )?;
         pareto_figure(dir, &requirements, &optimization)?;
+        structural_figures(dir, &optimization)?;
         if let (Some(modal), Some(summary)) = (&front_modal, &summary) {
             front_modal_figures(dir, &requirements, summary)?;
             for m in modal {
@@ -371,6 +372,48 @@ fn pareto_figure(
             ],
         },
     )
+}
+
+/// `structural_N.png`, one per structural quantity of the requirements: its value on every
+/// front design against objective 1, the baseline and compromise marked.
+fn structural_figures(dir: &Path, optimization: &ActuatorOptimization) -> Result<(), Error> {
+    for (k, name) in optimization.structural_quantity_names.iter().enumerate() {
+        let point = |i: usize| {
+            let f = &optimization.front[i];
+            (f.transmission_deviation_deg, f.structural[k])
+        };
+        let points: Vec<(f64, f64)> = (0..optimization.front.len())
+            .map(point)
+            .filter(|p| p.1.is_finite())
+            .collect();
+        if points.is_empty() {
+            continue;
+        }
+        report::plot::scatter_chart(
+            dir,
+            &format!("structural_{}", k + 1),
+            &report::plot::ScatterChart {
+                title: format!("{name} along the Pareto front"),
+                x_label: "max |90° − μ| over the crank turn [°]".into(),
+                y_label: name.clone(),
+                series: vec![report::plot::Series {
+                    label: "non-dominated designs".into(),
+                    points,
+                }],
+                highlights: vec![
+                    report::plot::Highlight {
+                        label: "baseline".into(),
+                        point: point(optimization.baseline_index),
+                    },
+                    report::plot::Highlight {
+                        label: "compromise".into(),
+                        point: point(optimization.compromise_index),
+                    },
+                ],
+            },
+        )?;
+    }
+    Ok(())
 }
 
 /// `front_frequencies.png` and `front_damping.png`: the first three modes along the front.
@@ -472,6 +515,25 @@ fn actuator_table(run: &ActuatorRun) -> String {
             f.rocker * 1e3,
             f.segment_length * 1e3
         );
+    }
+    if let Some(hv) = &optimization.hypervolume {
+        let _ = writeln!(
+            s,
+            "hypervolume {:.6} (objectives normalised over the front, reference point 1.1 each = {:?})",
+            hv.value, hv.reference_point
+        );
+    }
+    if !optimization.structural_quantity_names.is_empty() {
+        let _ = writeln!(s);
+        let _ = writeln!(s, "structural quantities:");
+        for (k, name) in optimization.structural_quantity_names.iter().enumerate() {
+            let values: Vec<String> = optimization
+                .front
+                .iter()
+                .map(|f| format!("{:.5}", f.structural[k]))
+                .collect();
+            let _ = writeln!(s, "  {name}: {}", values.join(" "));
+        }
     }
     if let Some(summary) = &run.front_modal {
         let _ = writeln!(s);

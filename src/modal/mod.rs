@@ -34,6 +34,7 @@ pub mod compare;
 pub mod complex;
 pub mod damping;
 pub mod energy;
+pub mod fast;
 pub mod mac;
 pub mod naming;
 pub mod participation;

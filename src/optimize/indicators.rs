@@ -3,6 +3,12 @@
 //! - Hypervolume (Zitzler & Thiele 1998, "Multiobjective optimization using evolutionary
 //!   algorithms — a comparative case study", PPSN V): the area dominated by the front and
 //!   bounded by a reference point. Exact for two objectives by a sweep in `f1` (`O(n log n)`).
+//!   For any number of objectives, exact by slicing objectives (Zitzler 2001; While, Hingston,
+//!   Barone & Huband 2006, "A faster algorithm for calculating hypervolume", IEEE TEC 10:
+//!   HSO): sort by the last objective, sum each slab's depth times the hypervolume of the
+//!   points below it projected onto the other objectives, down to the two-objective sweep.
+//!   Its cost grows like `n^(m−1)`: fine for the fronts of 3–5 objectives an actuator run
+//!   gives (≤ a few hundred points).
 //! - Inverted generational distance (Coello & Reyes Sierra 2004, MICAI; the form used by
 //!   pymoo): the mean, over the points of a reference (true) front, of the Euclidean distance to
 //!   the nearest point of the approximation. Lower is better; 0 iff every reference point is
@@ -32,6 +38,73 @@ pub fn hypervolume_2d(points: &[[f64; 2]], reference: [f64; 2]) -> f64 {
         }
     }
     area
+}
+
+/// Exact hypervolume of an `m`-objective point set with respect to `reference` (HSO, module
+/// docs): the volume of `{ y : ∃ p, p ≤ y ≤ reference }`. Points that do not strictly
+/// dominate the reference point (or have a NaN coordinate) contribute nothing. Errors when a
+/// point's dimension differs from the reference's, or the reference is empty or not finite.
+pub fn hypervolume<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<f64, OptimizeError> {
+    let m = reference.len();
+    if m == 0 || reference.iter().any(|v| !v.is_finite()) {
+        return Err(OptimizeError::IndicatorInput(format!(
+            "hypervolume needs a finite reference point with at least one coordinate, found {reference:?}"
+        )));
+    }
+    let mut inside = Vec::with_capacity(points.len());
+    for (k, p) in points.iter().enumerate() {
+        let p = p.as_ref();
+        if p.len() != m {
+            return Err(OptimizeError::IndicatorInput(format!(
+                "point {k} has {} coordinates, the reference point {m}",
+                p.len()
+            )));
+        }
+        if p.iter().zip(reference).all(|(v, r)| v < r) {
+            inside.push(p.to_vec());
+        }
+    }
+    Ok(slice_volume(inside, reference))
+}
+
+/// HSO recursion on points that all strictly dominate `reference`.
+fn slice_volume(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+    let m = reference.len();
+    if points.is_empty() {
+        return 0.0;
+    }
+    match m {
+        1 => reference[0] - points.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min),
+        2 => {
+            let pairs: Vec<[f64; 2]> = points.iter().map(|p| [p[0], p[1]]).collect();
+            hypervolume_2d(&pairs, [reference[0], reference[1]])
+        }
+        _ => {
+            points.sort_by(|a, b| a[m - 1].total_cmp(&b[m - 1]));
+            let mut volume = 0.0;
+            for i in 0..points.len() {
+                let top = points.get(i + 1).map_or(reference[m - 1], |p| p[m - 1]);
+                let depth = top - points[i][m - 1];
+                if depth <= 0.0 {
+                    continue;
+                }
+                // The points below this slab, projected; dominated ones add nothing.
+                let projected: Vec<Vec<f64>> =
+                    points[..=i].iter().map(|p| p[..m - 1].to_vec()).collect();
+                let kept: Vec<Vec<f64>> = projected
+                    .iter()
+                    .filter(|p| {
+                        !projected
+                            .iter()
+                            .any(|q| super::nsga2::pareto_dominates(q, p))
+                    })
+                    .cloned()
+                    .collect();
+                volume += depth * slice_volume(kept, &reference[..m - 1]);
+            }
+            volume
+        }
+    }
 }
 
 /// Inverted generational distance of `front` to `reference_front`:

@@ -26,7 +26,7 @@ pub mod nsga2;
 pub use benchmarks::{
     benchmark_by_name, run_benchmark, Benchmark, BenchmarkReport, FrontPoint, BENCHMARK_NAMES,
 };
-pub use indicators::{hypervolume_2d, igd};
+pub use indicators::{hypervolume, hypervolume_2d, igd};
 pub use nsga2::{nsga2, Individual, Nsga2Settings, OptimizationResult};
 
 use serde::{Deserialize, Serialize};

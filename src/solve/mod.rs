@@ -27,6 +27,7 @@
 
 pub mod buckling;
 pub mod dense;
+pub mod fixed_pattern;
 pub mod linear;
 pub mod quadratic;
 pub mod sparse;

@@ -45,8 +45,15 @@ pub struct FrontDesign {
     pub transmission_deviation_deg: f64,
     /// Objective 2: peak PRBM potential energy over the cycle, J.
     pub peak_potential_energy: f64,
-    /// Constraint values g (≤ 0), in the order of [`CONSTRAINT_NAMES`].
+    /// Every objective value as minimised (structural ones after the two geometric ones; a
+    /// maximised quantity negated), in the order of `objective_names`.
+    pub objectives: Vec<f64>,
+    /// Constraint values g (≤ 0), in the order of `constraint_names` ([`CONSTRAINT_NAMES`],
+    /// then the structural bounds).
     pub constraints: Vec<f64>,
+    /// The value of every structural quantity of the requirements, in the order of
+    /// `structural_quantity_names` (Hz, fractions, Pa); empty without a `structural` section.
+    pub structural: Vec<f64>,
     /// The full mechanism report (cycle analysis at the flapping frequency).
     pub mechanism: MechanismReport,
 }
@@ -84,14 +91,18 @@ pub struct ActuatorOptimization {
     pub hold_nominal: bool,
     /// Plausibility warnings about the requirements ([`Requirements::warnings`]).
     pub warnings: Vec<String>,
-    pub objective_names: Vec<&'static str>,
-    pub constraint_names: Vec<&'static str>,
+    pub objective_names: Vec<String>,
+    pub constraint_names: Vec<String>,
+    /// Labels of the structural quantities each front design carries.
+    pub structural_quantity_names: Vec<String>,
     /// The feasible non-dominated designs, by increasing objective 1.
     pub front: Vec<FrontDesign>,
     /// Index in `front` of the geometry-only baseline (always 0).
     pub baseline_index: usize,
     /// Index in `front` of the compromise (the knee).
     pub compromise_index: usize,
+    /// Hypervolume of the front against its stated reference point.
+    pub hypervolume: Option<FrontHypervolume>,
     /// How the baseline and the compromise were chosen.
     pub selection_rules: SelectionRules,
     /// Evaluations of both passes, and how many failed.
@@ -99,6 +110,61 @@ pub struct ActuatorOptimization {
     pub failed_evaluations: usize,
     /// Feasible designs in the final population of the two-objective pass.
     pub feasible_in_final_population: usize,
+}
+
+/// The hypervolume of a front (all objectives minimised), in objectives normalised by the
+/// front's own range: `(f − ideal)/(nadir − ideal)`, reference point 1.1 in every normalised
+/// objective, i.e. `nadir + 0.1 (nadir − ideal)` in the objectives' units (Zitzler & Thiele
+/// 1998; the 1.1 convention of Ishibuchi et al. 2017, "Reference point specification in
+/// hypervolume calculation"). The largest possible value is 1.1^m.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrontHypervolume {
+    /// Normalised hypervolume.
+    pub value: f64,
+    /// The reference point in the objectives' own units.
+    pub reference_point: Vec<f64>,
+    pub ideal: Vec<f64>,
+    pub nadir: Vec<f64>,
+}
+
+impl FrontHypervolume {
+    /// The hypervolume of the objective vectors `front` (`None` when empty or non-finite).
+    pub fn of(front: &[Vec<f64>]) -> Option<Self> {
+        let m = front.first()?.len();
+        if m == 0 || front.iter().flatten().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let ideal: Vec<f64> = (0..m)
+            .map(|k| front.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min))
+            .collect();
+        let nadir: Vec<f64> = (0..m)
+            .map(|k| front.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max))
+            .collect();
+        let normalised: Vec<Vec<f64>> = front
+            .iter()
+            .map(|p| {
+                (0..m)
+                    .map(|k| {
+                        let w = nadir[k] - ideal[k];
+                        if w > 0.0 {
+                            (p[k] - ideal[k]) / w
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let value = crate::optimize::indicators::hypervolume(&normalised, &vec![1.1; m]).ok()?;
+        Some(Self {
+            value,
+            reference_point: (0..m)
+                .map(|k| nadir[k] + 0.1 * (nadir[k] - ideal[k]))
+                .collect(),
+            ideal,
+            nadir,
+        })
+    }
 }
 
 /// The documented selection rules, carried into `pareto.json`.
@@ -109,6 +175,7 @@ pub struct SelectionRules {
 }
 
 pub(super) const BASELINE_RULE: &str = "geometry only: minimum of objective 1 (max |90 deg - mu|), then of objective 2, over a single-objective NSGA-II pass, the closed-form crank-rocker synthesis on a 5x5 grid of the K and psi tolerance box, and the front's f1-extreme, with the longest compliant segment that fits (min(L_max, c/gamma)); merged into the front as its first point";
+pub(super) const COMPROMISE_RULE_MANY: &str = "compromise programming (Zeleny 1973, p = 2): objectives normalised to [0, 1] over the front, the point nearest the ideal point (0, ..., 0) in the Euclidean norm";
 pub(super) const COMPROMISE_RULE: &str = "knee (Das 1999): objectives normalised to [0, 1] over the front, the point farthest from the line through the two extremes on the ideal-point side";
 
 impl ActuatorOptimization {
@@ -125,8 +192,13 @@ impl ActuatorOptimization {
     /// `pareto.csv`: one row per front design, SI units except the `_deg` columns.
     pub fn pareto_csv(&self) -> String {
         let mut s = String::from(
-            "index,role,crank_ratio,coupler_ratio,rocker_ratio,crank_m,coupler_m,rocker_m,ground_m,segment_length_m,transmission_deviation_deg,peak_potential_energy_j,time_ratio,rocker_swing_deg,transmission_angle_min_deg,transmission_angle_max_deg,prbm_stiffness_n_m_per_rad,bending_stress_max_pa,time_ratio_offset,rocker_swing_offset_deg\n",
+            "index,role,crank_ratio,coupler_ratio,rocker_ratio,crank_m,coupler_m,rocker_m,ground_m,segment_length_m,transmission_deviation_deg,peak_potential_energy_j,time_ratio,rocker_swing_deg,transmission_angle_min_deg,transmission_angle_max_deg,prbm_stiffness_n_m_per_rad,bending_stress_max_pa,time_ratio_offset,rocker_swing_offset_deg",
         );
+        // The structural quantities follow, one column each (labels hold no commas).
+        for name in &self.structural_quantity_names {
+            let _ = write!(s, ",{name}");
+        }
+        s.push('\n');
         for (i, f) in self.front.iter().enumerate() {
             let role = match (i == self.baseline_index, i == self.compromise_index) {
                 (true, true) => "baseline+compromise",
@@ -157,6 +229,11 @@ impl ActuatorOptimization {
                 f.time_ratio_offset,
                 f.rocker_swing_offset_deg
             );
+            s.pop();
+            for v in &f.structural {
+                let _ = write!(s, ",{v:.9e}");
+            }
+            s.push('\n');
         }
         s
     }

@@ -63,3 +63,45 @@ pub fn knee_index(points: &[[f64; 2]]) -> Option<usize> {
     }
     Some(best)
 }
+
+/// The compromise of a front of three or more objectives (compromise programming, Zeleny
+/// 1973, *Compromise programming*, with the Euclidean norm): each objective normalised to
+/// [0, 1] by its range over `points` (an objective constant over the front contributes 0), the
+/// point nearest the ideal point (0, …, 0). Ties go to the earlier point. `None` for an empty
+/// set or one with a non-finite coordinate.
+pub fn compromise_programming_index(points: &[Vec<f64>]) -> Option<usize> {
+    let m = points.first()?.len();
+    if points.iter().flatten().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let lo: Vec<f64> = (0..m)
+        .map(|k| points.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min))
+        .collect();
+    let hi: Vec<f64> = (0..m)
+        .map(|k| {
+            points
+                .iter()
+                .map(|p| p[k])
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+        .collect();
+    let distance = |p: &Vec<f64>| -> f64 {
+        (0..m)
+            .map(|k| {
+                let w = hi[k] - lo[k];
+                let v = if w > 0.0 { (p[k] - lo[k]) / w } else { 0.0 };
+                v * v
+            })
+            .sum()
+    };
+    let mut best = 0;
+    let mut best_d = f64::INFINITY;
+    for (i, p) in points.iter().enumerate() {
+        let d = distance(p);
+        if d < best_d {
+            best = i;
+            best_d = d;
+        }
+    }
+    Some(best)
+}

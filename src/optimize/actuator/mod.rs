@@ -81,18 +81,20 @@
 //! tolerances or run more generations for a fuller front.
 
 mod diagnosis;
+pub mod evaluate;
 mod front;
 mod knee;
 mod problem;
 mod requirements;
 mod run;
+pub mod structural;
 
 pub use diagnosis::{best_transmission_band, infeasibility_report, BandOptimum};
 pub use front::{
-    front_modal_csv, ActuatorOptimization, FrontDesign, FrontModal, FrontModalSummary,
-    SelectionRules,
+    front_modal_csv, ActuatorOptimization, FrontDesign, FrontHypervolume, FrontModal,
+    FrontModalSummary, SelectionRules,
 };
-pub use knee::knee_index;
+pub use knee::{compromise_programming_index, knee_index};
 pub use problem::{ActuatorProblem, CandidateMetrics, ObjectiveSet};
 pub use requirements::{ActuatorTemplate, DesignBounds, Requirements, SegmentTemplate};
 pub use run::{optimize_actuator, progress_steps};

@@ -14,6 +14,10 @@ use crate::mechanism::{
 };
 use crate::optimize::{Evaluation, Problem};
 
+use super::evaluate::{StructuralEvaluator, StructuralHandle};
+use super::structural::BoundTerm;
+use std::sync::Arc;
+
 // ---------------------------------------------------------------------------------------------
 // The problem
 // ---------------------------------------------------------------------------------------------
@@ -68,6 +72,8 @@ pub struct ActuatorProblem {
     pub(super) objectives: ObjectiveSet,
     /// Search only the crank-rockers with exactly the nominal K and ψ (variables [a/d, L]).
     pub(super) hold_nominal: bool,
+    /// The structural constraints and objectives, when the requirements have them.
+    pub(super) structural: Option<StructuralHandle>,
 }
 
 impl ActuatorProblem {
@@ -106,6 +112,14 @@ impl ActuatorProblem {
             allowable_stress,
             objectives: ObjectiveSet::TransmissionAndEnergy,
             hold_nominal: requirements.hold_nominal,
+            structural: match requirements.structural_plan(file)? {
+                Some(plan) => Some(StructuralHandle(Arc::new(StructuralEvaluator::new(
+                    requirements,
+                    file,
+                    plan,
+                )?))),
+                None => None,
+            },
         })
     }
 
@@ -234,13 +248,13 @@ impl Problem for ActuatorProblem {
 
     fn n_objectives(&self) -> usize {
         match self.objectives {
-            ObjectiveSet::TransmissionAndEnergy => 2,
+            ObjectiveSet::TransmissionAndEnergy => 2 + self.structural_objectives(),
             ObjectiveSet::TransmissionOnly => 1,
         }
     }
 
     fn n_constraints(&self) -> usize {
-        CONSTRAINT_NAMES.len()
+        CONSTRAINT_NAMES.len() + self.structural_bounds().len()
     }
 
     fn constraint_scales(&self) -> Vec<f64> {
@@ -255,6 +269,15 @@ impl Problem for ActuatorProblem {
             self.allowable_stress,
             self.ground,
         ]
+        .into_iter()
+        .chain(self.structural_bounds().iter().map(|b| {
+            if b.bound != 0.0 {
+                b.bound.abs()
+            } else {
+                1.0
+            }
+        }))
+        .collect()
     }
 
     fn evaluate(&self, x: &[f64]) -> Evaluation {
@@ -269,6 +292,26 @@ impl Problem for ActuatorProblem {
 }
 
 impl ActuatorProblem {
+    /// Number of structural objectives of the two-objective problem.
+    pub fn structural_objectives(&self) -> usize {
+        self.structural
+            .as_ref()
+            .map_or(0, |h| h.0.plan().objectives.len())
+    }
+
+    /// The structural constraint bounds, in the order they follow [`CONSTRAINT_NAMES`].
+    pub fn structural_bounds(&self) -> &[BoundTerm] {
+        match &self.structural {
+            Some(h) => h.0.plan().bounds.as_slice(),
+            None => &[],
+        }
+    }
+
+    /// The structural evaluator, when the requirements have a `structural` section.
+    pub fn structural(&self) -> Option<&StructuralEvaluator> {
+        self.structural.as_ref().map(|h| h.0.as_ref())
+    }
+
     fn evaluate_full(&self, x: &[f64]) -> Evaluation {
         let (n_obj, n_con) = (self.n_objectives(), self.n_constraints());
         if x.len() != 4 || x.iter().any(|v| !v.is_finite()) || self.linkage(x).is_err() {
@@ -299,10 +342,13 @@ impl ActuatorProblem {
                     undefined(6),
                     undefined(7),
                     gamma_l_minus_c,
-                ],
+                ]
+                .into_iter()
+                .chain(vec![0.0; self.structural_bounds().len()])
+                .collect(),
             );
         };
-        let constraints = vec![
+        let mut constraints = vec![
             (m.time_ratio - self.time_ratio).abs() - self.time_ratio_tolerance,
             (m.rocker_swing_deg - self.rocker_swing_rad.to_degrees()).abs()
                 - self.rocker_swing_tolerance_rad.to_degrees(),
@@ -314,12 +360,37 @@ impl ActuatorProblem {
             m.bending_stress_max - self.allowable_stress,
             gamma_l_minus_c,
         ];
-        let objectives = match self.objectives {
+        let mut objectives = match self.objectives {
             ObjectiveSet::TransmissionAndEnergy => {
                 vec![m.transmission_deviation_deg, m.peak_potential_energy]
             }
             ObjectiveSet::TransmissionOnly => vec![m.transmission_deviation_deg],
         };
+        if let Some(handle) = &self.structural {
+            let plan = handle.0.plan();
+            let with_structural = self.objectives == ObjectiveSet::TransmissionAndEnergy;
+            // The finite-element model is analysed only for designs meeting every geometric
+            // constraint: the others rank by their geometric violation alone.
+            if constraints.iter().all(|g| *g <= 0.0) {
+                let full = [x[0], x[1], x[2], x[3]];
+                let Ok(values) = handle.0.values(full, m.bending_stress_max) else {
+                    return Evaluation::failed(n_obj, n_con);
+                };
+                constraints.extend(
+                    plan.bounds
+                        .iter()
+                        .map(|b| b.sign * (values[b.term] - b.bound)),
+                );
+                if with_structural {
+                    objectives.extend(plan.objectives.iter().map(|&(t, s)| s * values[t]));
+                }
+            } else {
+                constraints.resize(constraints.len() + plan.bounds.len(), 0.0);
+                if with_structural {
+                    objectives.resize(objectives.len() + plan.objectives.len(), f64::MAX);
+                }
+            }
+        }
         Evaluation::new(objectives, constraints)
     }
 }

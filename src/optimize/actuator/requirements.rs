@@ -17,6 +17,8 @@ use crate::error::Error;
 use crate::material::Isotropic;
 use crate::mechanism::PrbmSegment;
 
+use super::structural::{StructuralPlan, StructuralRequirements};
+
 fn default_frequency() -> f64 {
     crate::mechanism::DEFAULT_FLAPPING_FREQUENCY_HZ
 }
@@ -63,6 +65,11 @@ pub struct Requirements {
     pub bounds: DesignBounds,
     /// Materials, sections, wing, drive and damping of the generated designs.
     pub template: ActuatorTemplate,
+    /// Constraints and objectives over the structural analysis of every design (modal
+    /// frequencies, resonance margin, damping ratios, the compliant segment's stress); see
+    /// [`super::structural`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub structural: Option<StructuralRequirements>,
 }
 
 /// Plausibility band of the ground length d, m: flapping-wing linkages of bird- and bat-scale
@@ -249,6 +256,7 @@ impl Requirements {
             }
         }
         self.template.validate(file)?;
+        self.structural_plan(file)?;
         // Materials, sections, damping and modes as a design file checks them, with the key
         // paths re-rooted at `template`.
         let lower = self.bounds.as_pairs().map(|(_, [lo, _])| lo);
@@ -264,6 +272,25 @@ impl Requirements {
             }),
             other => other,
         }
+    }
+
+    /// The resolved `structural` section (`None` without one); errors name its keys.
+    pub fn structural_plan(&self, file: &str) -> Result<Option<StructuralPlan>, Error> {
+        let Some(section) = &self.structural else {
+            return Ok(None);
+        };
+        let seg = &self.template.compliant_segment;
+        let allowable = self
+            .template
+            .materials
+            .get(&seg.material)
+            .and_then(|m| m.allowable_stress);
+        let lower = self.bounds.as_pairs().map(|(_, [lo, _])| lo);
+        let design = self.design_for(lower, "template");
+        let sources = crate::design::damping::non_proportional_sources(&design);
+        section
+            .plan(file, allowable, &seg.material, &sources)
+            .map(Some)
     }
 
     /// Warnings for values that are valid but implausible for a flapping-wing actuator (most

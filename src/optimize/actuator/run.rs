@@ -1,7 +1,10 @@
 //! The actuator optimisation run: the two NSGA-II passes, the baseline and the front's
 //! clean-up, and the error when no design is feasible.
 
-use super::front::{SelectionRules, BASELINE_RULE, COMPROMISE_RULE};
+use super::front::{
+    FrontHypervolume, SelectionRules, BASELINE_RULE, COMPROMISE_RULE, COMPROMISE_RULE_MANY,
+};
+use super::knee::compromise_programming_index;
 use super::{
     infeasibility_report, knee_index, ActuatorOptimization, ActuatorProblem, FrontDesign,
     Requirements, CONSTRAINT_NAMES, OBJECTIVE_NAMES, SEGMENT_FIT_MARGIN,
@@ -58,11 +61,21 @@ pub fn optimize_actuator(
         .count();
     // Every front design with the longest segment that fits (module docs): same kinematics,
     // less energy and stress, so the shorter original is dominated.
+    // With structural terms a longer segment is no longer better in every objective (its
+    // softer spring lowers the frequencies): the original designs stay candidates too.
+    let structural = problem.structural();
     let mut candidates: Vec<[f64; 4]> = front_run
         .pareto_front()
         .iter()
         .filter_map(|i| problem.full_design(&i.x))
-        .map(|x| lengthen_segment(x, requirements, &problem))
+        .flat_map(|x| {
+            let longer = lengthen_segment(x, requirements, &problem);
+            if structural.is_some() && longer != x {
+                vec![longer, x]
+            } else {
+                vec![longer]
+            }
+        })
         .collect();
     if candidates.is_empty() {
         return Err(no_feasible_design(file, requirements, &problem, &front_run));
@@ -181,29 +194,46 @@ pub fn optimize_actuator(
                 - requirements.flapping_amplitude_deg,
             transmission_deviation_deg: e.objectives[0],
             peak_potential_energy: e.objectives[1],
+            objectives: e.objectives.clone(),
             constraints: e.constraints.clone(),
+            structural: structural_quantities(&problem, x),
             mechanism,
         });
     }
-    let points: Vec<[f64; 2]> = front
-        .iter()
-        .map(|f| [f.transmission_deviation_deg, f.peak_potential_energy])
-        .collect();
-    let compromise_index = knee_index(&points).unwrap_or(0);
+    let objectives: Vec<Vec<f64>> = front.iter().map(|f| f.objectives.clone()).collect();
+    let compromise_index = if problem.n_objectives() == 2 {
+        let points: Vec<[f64; 2]> = objectives.iter().map(|o| [o[0], o[1]]).collect();
+        knee_index(&points).unwrap_or(0)
+    } else {
+        compromise_programming_index(&objectives).unwrap_or(0)
+    };
+    let hypervolume = FrontHypervolume::of(&objectives);
     let result = ActuatorOptimization {
         requirements: requirements.name.clone(),
         settings: settings.resolved(problem.variable_names().len()),
         variable_names: problem.variable_names(),
         hold_nominal: requirements.hold_nominal,
         warnings: requirements.warnings(),
-        objective_names: OBJECTIVE_NAMES.to_vec(),
-        constraint_names: CONSTRAINT_NAMES.to_vec(),
+        objective_names: objective_names(&problem),
+        constraint_names: CONSTRAINT_NAMES
+            .iter()
+            .map(|s| s.to_string())
+            .chain(problem.structural_bounds().iter().map(|b| b.name.clone()))
+            .collect(),
+        structural_quantity_names: structural
+            .map(|s| s.plan().terms.iter().map(|t| t.label()).collect())
+            .unwrap_or_default(),
         front,
         baseline_index: 0,
         compromise_index,
+        hypervolume,
         selection_rules: SelectionRules {
             baseline: BASELINE_RULE,
-            compromise: COMPROMISE_RULE,
+            compromise: if problem.n_objectives() == 2 {
+                COMPROMISE_RULE
+            } else {
+                COMPROMISE_RULE_MANY
+            },
         },
         evaluations: front_run.evaluations + baseline_run.evaluations,
         failed_evaluations: front_run.failed_evaluations + baseline_run.failed_evaluations,
@@ -219,6 +249,37 @@ pub fn optimize_actuator(
             .expand_actuator(&format!("{name} (generated from {file})"))?;
     }
     Ok(result)
+}
+
+/// Names of the problem's objectives: the two geometric ones, then each structural one
+/// (a maximised quantity enters negated, and its name says so).
+fn objective_names(problem: &ActuatorProblem) -> Vec<String> {
+    let mut names: Vec<String> = OBJECTIVE_NAMES.iter().map(|s| s.to_string()).collect();
+    if let Some(s) = problem.structural() {
+        let plan = s.plan();
+        for &(t, sign) in &plan.objectives {
+            let label = plan.terms[t].label();
+            names.push(if sign < 0.0 {
+                format!("-{label} (maximised)")
+            } else {
+                label
+            });
+        }
+    }
+    names
+}
+
+/// The value of every structural term at full design `x` (empty without a `structural`
+/// section; NaN where the model could not be analysed).
+fn structural_quantities(problem: &ActuatorProblem, x: &[f64; 4]) -> Vec<f64> {
+    let Some(s) = problem.structural() else {
+        return Vec::new();
+    };
+    let stress = problem
+        .metrics(x)
+        .map_or(f64::NAN, |m| m.bending_stress_max);
+    s.values(*x, stress)
+        .unwrap_or_else(|_| vec![f64::NAN; s.plan().terms.len()])
 }
 
 /// The best feasible decision vector of a single-objective run (ties: smaller x,

@@ -1,0 +1,161 @@
+//! The optimiser's fast modal evaluation (`flapmodal::modal::fast`) against the full `analyze`
+//! path (an independent computation: its own assembly with zero dropping and sprs products,
+//! the shift-invert block Lanczos solver with a Sturm check): same frequencies to 1e-9
+//! relative on designs across the search box and at several crank angles.
+
+use flapmodal::design::Design;
+use flapmodal::modal::fast::{FastModal, FastModalError};
+use flapmodal::modal::{self, AnalysisOptions};
+use flapmodal::optimize::actuator::Requirements;
+
+const MODES: usize = 3;
+
+fn requirements() -> Requirements {
+    Requirements::load("cases/requirements.json".as_ref()).expect("shipped requirements")
+}
+
+fn expanded(design: &Design) -> Design {
+    design
+        .expand_actuator("test")
+        .expect("expands")
+        .expect("actuator")
+        .design
+}
+
+fn analyze_frequencies(design: &Design) -> Vec<f64> {
+    let options = AnalysisOptions {
+        modes: Some(MODES),
+        ..Default::default()
+    };
+    modal::analyze_design(design, "test", &options)
+        .expect("analysis")
+        .result
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect()
+}
+
+/// Designs across the box: the shipped baseline and optimized cases, the exact K = 1.1,
+/// ψ = 50° fixture, and requirements designs at the box's corners of c/d and L.
+fn designs() -> Vec<Design> {
+    let r = requirements();
+    let mut out: Vec<Design> = ["cases/baseline.json", "cases/optimized.json"]
+        .iter()
+        .map(|p| Design::load(p.as_ref()).expect("shipped case"))
+        .collect();
+    for (i, x) in [
+        [0.27, 0.9, 0.72, 0.02],
+        [0.3, 0.8, 0.7, 0.024],
+        [0.25, 0.95, 0.6, 0.015],
+        [0.31, 0.81, 0.77, 0.027],
+    ]
+    .iter()
+    .enumerate()
+    {
+        out.push(r.design_for(*x, &format!("box-{i}")));
+    }
+    for angle in [90.0, 200.0, 300.0] {
+        let mut d = out[0].clone();
+        d.actuator.as_mut().unwrap().crank_angle_deg = angle;
+        d.name = format!("baseline-{angle}");
+        out.push(d);
+    }
+    out
+}
+
+#[test]
+fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
+    let designs = designs();
+    let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
+    for d in &designs {
+        let expected = analyze_frequencies(d);
+        let got = fast
+            .evaluate(&expanded(d), "test")
+            .expect("fast evaluation");
+        assert_eq!(got.frequencies_hz.len(), MODES);
+        for (k, (f, e)) in got.frequencies_hz.iter().zip(&expected).enumerate() {
+            let rel = ((f - e) / e).abs();
+            assert!(
+                rel <= 1e-9,
+                "{} mode {}: fast {f} Hz, analyze {e} Hz (rel {rel:e})",
+                d.name,
+                k + 1
+            );
+        }
+        assert!(got.residuals.iter().all(|r| *r <= 1e-8));
+    }
+}
+
+#[test]
+fn a_design_of_another_topology_is_refused_not_misread() {
+    let designs = designs();
+    let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
+    let mut other = designs[0].clone();
+    // More coupler elements: more nodes, so the reference's scatter plan does not apply.
+    other.actuator.as_mut().unwrap().links.coupler.elements += 2;
+    match fast.evaluate(&expanded(&other), "test") {
+        Err(FastModalError::Topology(what)) => assert!(what.contains("nodes"), "{what}"),
+        other => panic!("expected a topology refusal, got {other:?}"),
+    }
+}
+
+/// The optimiser's stroke evaluation tracks modes as `sweep` does (an independent path: full
+/// analyses at each angle, tracks by the same MAC rule): same frequencies to 1e-9 and the same
+/// mode numbers at each of the 8 crank angles, on the shipped baseline geometry.
+#[test]
+fn stroke_tracking_agrees_with_sweep() {
+    use flapmodal::optimize::actuator::evaluate::StructuralEvaluator;
+    let text = std::fs::read_to_string("cases/requirements-dynamics.json").expect("case");
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["hold_nominal"] = false.into();
+    v["structural"]["stroke_angles"] = 8.into();
+    let r = Requirements::from_json_str(&v.to_string(), "req.json").expect("valid");
+    let plan = r
+        .structural_plan("req.json")
+        .unwrap()
+        .expect("structural section");
+    let modes = plan.modes;
+    let evaluator = StructuralEvaluator::new(&r, "req.json", plan).expect("evaluator");
+    let baseline = Design::load("cases/baseline.json".as_ref()).unwrap();
+    let a = baseline.actuator.as_ref().unwrap();
+    let x = [
+        a.crank / a.ground,
+        a.coupler / a.ground,
+        a.rocker / a.ground,
+        a.compliant_segment.length,
+    ];
+    let tracked = evaluator.tracked_modes(x).expect("tracked");
+    let design = r.design_for(x, "baseline-x");
+    let options = AnalysisOptions {
+        modes: Some(modes),
+        ..Default::default()
+    };
+    let sweep =
+        modal::sweep::sweep(&design, "test", &tracked.crank_angles_deg, &options).expect("sweep");
+    assert_eq!(tracked.crank_angles_deg.len(), 8);
+    for (t, track) in sweep.tracks.iter().enumerate() {
+        assert_eq!(track.mode, tracked.mode[t], "track {t} mode numbers");
+        for (f, g) in track.frequency_hz.iter().zip(&tracked.frequency_hz[t]) {
+            assert!(
+                ((f - g) / f).abs() <= 1e-9,
+                "track {t}: sweep {f}, optimiser {g}"
+            );
+        }
+    }
+}
+
+/// Greedy MAC matching follows the shape when two modes swap order: track 1 (rows) goes to
+/// mode 2 (columns) when that is where its shape went.
+#[test]
+fn tracks_follow_the_shape_through_a_swap() {
+    use flapmodal::optimize::actuator::evaluate::greedy_match;
+    let mac = vec![
+        vec![0.05, 0.97, 0.0],
+        vec![0.96, 0.04, 0.01],
+        vec![0.0, 0.01, 0.99],
+    ];
+    let (next, values) = greedy_match(&mac);
+    assert_eq!(next, vec![1, 0, 2]);
+    assert_eq!(values, vec![0.97, 0.96, 0.99]);
+}
