@@ -83,7 +83,10 @@ fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
                 k + 1
             );
         }
-        assert!(got.residuals.iter().all(|r| *r <= 1e-8));
+        assert!(got
+            .residuals
+            .iter()
+            .all(|r| *r <= flapmodal::modal::fast::FAST_TOLERANCE));
     }
 }
 

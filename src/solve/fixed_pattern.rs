@@ -47,7 +47,7 @@ use super::SolveError;
 pub const MAX_ITERATIONS: usize = 100;
 
 /// Blocks of the Krylov basis `[X, OP X, …]` between restarts.
-pub const KRYLOV_BLOCKS: usize = 4;
+pub const KRYLOV_BLOCKS: usize = 6;
 
 /// The shared symbolic analysis of one lower-triangular pattern.
 pub struct FixedPatternEigen {
@@ -206,7 +206,7 @@ impl FixedPatternEigen {
             s.sqrt()
         };
         let (kf, mf) = (frob(k), frob(m));
-        if !(mf > 0.0) {
+        if mf <= 0.0 || mf.is_nan() {
             return Err(SolveError::TooManyModes {
                 requested: modes,
                 available: 0,
@@ -315,17 +315,16 @@ impl FixedPatternEigen {
             let mx_new = Self::product(mv.as_ref(), qm.as_ref());
             let kx_new = Self::product(kv.as_ref(), qm.as_ref());
             let mut residuals = Vec::with_capacity(modes);
-            for i in 0..modes {
+            for (i, &lambda) in lambdas.iter().enumerate().take(modes) {
                 let (kc, mc) = (kx_new.col(i), mx_new.col(i));
                 let (mut r2, mut k2, mut m2) = (0.0, 0.0, 0.0);
                 for r in 0..n {
-                    let res = kc[r] - lambdas[i] * mc[r];
+                    let res = kc[r] - lambda * mc[r];
                     r2 += res * res;
                     k2 += kc[r] * kc[r];
                     m2 += mc[r] * mc[r];
                 }
-                let denom =
-                    super::residual_denominator(k2.sqrt(), m2.sqrt(), lambdas[i], zero_scale);
+                let denom = super::residual_denominator(k2.sqrt(), m2.sqrt(), lambda, zero_scale);
                 residuals.push(if denom > 0.0 { r2.sqrt() / denom } else { 0.0 });
             }
             x = x_new;

@@ -417,7 +417,7 @@ impl StructuralRequirements {
                         "a max_stress constraint needs max_fraction_of_allowable".into(),
                     ));
                 };
-                if !(f > 0.0) {
+                if f <= 0.0 {
                     return Err(err(
                         format!("{path}.max_fraction_of_allowable"),
                         format!("must be positive, found {f}"),
