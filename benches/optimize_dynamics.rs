@@ -6,16 +6,25 @@
 //!
 //! `cargo bench --bench optimize_dynamics` (`OPTIMIZE_BENCH_RUN=0` skips the 100 × 100 run)
 
-mod common;
-
-use std::time::Instant;
-
-use common::best_of;
 use flapmodal::design::Design;
 use flapmodal::modal::fast::FastModal;
 use flapmodal::modal::{self, AnalysisOptions};
 use flapmodal::optimize::actuator::{optimize_actuator, Requirements};
 use flapmodal::optimize::Nsga2Settings;
+use std::time::Instant;
+
+/// The shortest of `runs` timings of `f` (s), with its last result.
+fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..runs {
+        let t = Instant::now();
+        let r = f();
+        best = best.min(t.elapsed().as_secs_f64());
+        out = Some(r);
+    }
+    (best, out.expect("at least one run"))
+}
 
 fn main() {
     let r = Requirements::load("cases/requirements.json".as_ref()).expect("requirements");
@@ -67,7 +76,7 @@ fn main() {
         1e3 * t_full / n
     );
     println!(
-        "| fast evaluation (reused pattern and symbolic factor, subspace iteration, {iterations} iterations on the last design) | {:.2} |",
+        "| fast evaluation (reused pattern and symbolic factor, block-Krylov Rayleigh-Ritz, {iterations} restarts on the last design) | {:.2} |",
         1e3 * t_fast / (n * reps as f64)
     );
     println!(
