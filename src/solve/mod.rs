@@ -28,6 +28,7 @@
 pub mod arnoldi;
 pub mod buckling;
 pub mod dense;
+pub mod fixed_pattern;
 pub mod linear;
 pub mod quadratic;
 pub mod sparse;
