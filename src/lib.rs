@@ -34,6 +34,7 @@ pub mod assembly;
 pub mod buckling;
 pub mod commands;
 pub mod design;
+pub mod dynamics;
 pub mod element;
 pub mod error;
 pub mod export;

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
 use clap::{Parser, Subcommand};
 
 use flapmodal::commands::{
-    self, analyze, buckle, compare, export, optimize, schema, statics, sweep,
+    self, analyze, buckle, compare, cycle, export, optimize, schema, statics, sweep,
 };
 use flapmodal::Error;
 
@@ -90,6 +90,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Flapping-cycle dynamics of each actuator: rigid and flexible (kineto-elastodynamic)
+    /// response over the steady period; writes DIR/cycle-<name>/.
+    Cycle {
+        #[command(flatten)]
+        options: cycle::CycleCommandOptions,
+        /// Print JSON to stdout instead of a table (one object, or an array for several files).
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the JSON Schema of the design format (or, with --requirements, of the actuator
     /// requirements format).
     Schema(schema::SchemaOptions),
@@ -167,6 +176,11 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Export(options) => print(&export::export(&options)?.text()),
         Command::Buckle { options, json } => {
             let run = buckle::buckle(&options)?;
+            warn_all(run.warnings());
+            print(&if json { run.json() } else { run.table() });
+        }
+        Command::Cycle { options, json } => {
+            let run = cycle::cycle(&options)?;
             warn_all(run.warnings());
             print(&if json { run.json() } else { run.table() });
         }

@@ -29,6 +29,7 @@
 //! | `optimize` (actuator) | `--out` (default `reports/optimize-<name>/`) | `pareto.json`, `pareto.csv`, `baseline.json`, `compromise.json`, `pareto.png`, with `--modal` also `front_modal.*`, `front-NNN/modal.json` and two figures |
 //! | `optimize --benchmark` | `--out`, only when given | `benchmark.json`, `front.csv` |
 //! | `static` | `DIR/static-<name>/` | `static.json`, `displacements.csv`, `beam_forces.csv`, `static.vtu`, `deformed.png`/`.svg`, `report.md` |
+//! | `cycle` | `DIR/cycle-<name>/` | `cycle.json`, `cycle.csv`, `report.md`, `angular_velocity`, `deformation`, `drive_torque`, `wing_com_path` figures, `cycle.pvd` with `cycle_NNN.vtu` |
 //! | `buckle` | `DIR/buckle-<name>/` | `buckle.json`, `report.md`, `buckling_mode_<i>.png/svg`, `modes.vtu`, `mode_<i>.vtu`, `modes.pvd` |
 //! | `export` | the `--inp` file | |
 //!
@@ -49,6 +50,7 @@
 pub mod analyze;
 pub mod buckle;
 pub mod compare;
+pub mod cycle;
 pub mod export;
 pub mod optimize;
 pub mod schema;

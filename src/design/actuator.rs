@@ -106,6 +106,33 @@ pub struct ActuatorSpec {
     /// The gear train holding the crank.
     #[serde(default)]
     pub drive: Drive,
+    /// Quasi-steady aerodynamic load on the wing for the flapping-cycle analysis (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aerodynamics: Option<Aerodynamics>,
+}
+
+/// The wing's quasi-steady blade-element normal-force model ([`crate::dynamics::aerodynamics`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Aerodynamics {
+    /// Air density ρ, kg/m³ (default 1.225, sea level).
+    #[serde(default = "default_air_density")]
+    pub air_density: f64,
+    /// Normal-force coefficient at 90° angle of attack, C_N,max (default 3.4: revolving plates,
+    /// Dickinson, Lehmann & Sane 1999); C_N(α) = C_N,max sin α.
+    #[serde(default = "default_normal_force_coefficient")]
+    pub normal_force_coefficient: f64,
+    /// Forward flight speed along the fuselage axis, m/s (default 0, hovering).
+    #[serde(default)]
+    pub forward_speed: f64,
+}
+
+fn default_air_density() -> f64 {
+    1.225
+}
+
+fn default_normal_force_coefficient() -> f64 {
+    3.4
 }
 
 fn default_flapping_frequency() -> f64 {
@@ -253,6 +280,20 @@ pub struct Drive {
     /// crank's revolute joint; needs a drive that turns).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<f64>,
+    /// Sense of the crank's rotation in the flapping cycle: +1 (default, counter-clockwise
+    /// about the joint axis +x) or −1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<i32>,
+}
+
+impl Drive {
+    /// The crank's sense of rotation, ±1.
+    pub fn direction_sign(&self) -> f64 {
+        match self.direction {
+            Some(d) if d < 0 => -1.0,
+            _ => 1.0,
+        }
+    }
 }
 
 fn one() -> f64 {
@@ -306,6 +347,25 @@ pub struct ExpandedActuator {
 }
 
 impl ActuatorSpec {
+    /// The aerodynamic model of the wing, if enabled.
+    pub fn aerodynamics_model(&self) -> Option<crate::dynamics::aerodynamics::WingAerodynamics> {
+        let a = self.aerodynamics.as_ref()?;
+        let w = &self.wing;
+        Some(crate::dynamics::aerodynamics::WingAerodynamics {
+            air_density: a.air_density,
+            normal_force_coefficient: a.normal_force_coefficient,
+            forward_speed: a.forward_speed,
+            semi_span: w.semi_span,
+            root_chord: w.root_chord,
+            tip_chord: w.tip_chord,
+        })
+    }
+
+    /// The compliant segment at D, if the actuator has one.
+    pub fn compliant_segment_spec(&self) -> Option<&CompliantSegment> {
+        Some(&self.compliant_segment)
+    }
+
     /// The four-bar of the actuator.
     pub fn linkage(&self) -> Result<FourBar, MechanismError> {
         FourBar::new(self.crank, self.coupler, self.rocker, self.ground)
@@ -417,6 +477,37 @@ impl Design {
             }
         }
         c("drive.gear_ratio", act.drive.gear_ratio)?;
+        if let Some(d) = act.drive.direction {
+            if d != 1 && d != -1 {
+                return Err(Error::invalid(
+                    file,
+                    "actuator.drive.direction",
+                    format!("must be 1 or -1 (the crank's sense of rotation about +x), found {d}"),
+                ));
+            }
+        }
+        if let Some(a) = &act.aerodynamics {
+            for (path, v) in [
+                ("aerodynamics.air_density", a.air_density),
+                ("aerodynamics.normal_force_coefficient", a.normal_force_coefficient),
+                ("aerodynamics.forward_speed", a.forward_speed),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(Error::invalid(
+                        file,
+                        format!("actuator.{path}"),
+                        format!("must be a non-negative finite number, found {v}"),
+                    ));
+                }
+            }
+            if a.air_density > 1e4 || a.normal_force_coefficient > 100.0 || a.forward_speed > 1e3 {
+                return Err(Error::invalid(
+                    file,
+                    "actuator.aerodynamics",
+                    "air density above 1e4 kg/m³, coefficient above 100 or forward speed above 1e3 m/s is not an aerodynamic load this model covers",
+                ));
+            }
+        }
         if let DriveStiffness::Torsional(k) = act.drive.stiffness {
             c("drive.stiffness", k)?;
         }

@@ -20,6 +20,7 @@
 //! synthesis); L. L. Howell, *Compliant Mechanisms* (2001) and Howell & Midha (1995) (PRBM).
 
 pub mod fourbar;
+pub mod kinematics;
 pub mod prbm;
 
 pub use fourbar::{
@@ -29,6 +30,7 @@ pub use fourbar::{
     CrankRockerSynthesis, CycleAnalysis, FourBar, Grashof, KinematicState, LimitPositions,
     Position, TransmissionBand, TransmissionExtremes,
 };
+pub use kinematics::{LinkMotion, LinkageMotion, Planar};
 pub use prbm::{PrbmCycle, PrbmSegment, VALIDITY_LIMIT_RAD};
 
 use schemars::JsonSchema;

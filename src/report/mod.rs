@@ -5,6 +5,7 @@
 //! and swapped in only when complete, so an interrupted run leaves the previous report or the new
 //! one, never a half-written file.
 
+pub mod cycle;
 pub mod markdown;
 pub mod plot;
 pub mod static_report;

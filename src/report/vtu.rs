@@ -394,6 +394,70 @@ pub fn write_static_vtu(
     write_atomic(&dir.join("static.vtu"), s.as_bytes())
 }
 
+/// One frame of a time series: node positions (m, global), the elastic displacement on all
+/// nodal DOFs and the time (s).
+pub struct Frame<'a> {
+    pub time_s: f64,
+    pub positions: &'a [[f64; 3]],
+    pub displacement: &'a [f64],
+}
+
+/// Writes `<stem>_NNN.vtu` per frame and `<stem>.pvd` (timestep = time in s) into `dir`: the mesh
+/// at each frame's positions (the rigid motion, which ParaView animates as the geometry moves)
+/// with point arrays `displacement` (the elastic part, m — *Warp By Vector* magnifies it),
+/// `rotation` and `displacement_magnitude`.
+pub fn write_time_series_vtu(dir: &Path, stem: &str, mesh: &Mesh, frames: &[Frame<'_>]) -> Result<(), Error> {
+    let fail = |message: String| Error::Write {
+        path: dir.join(format!("{stem}.pvd")).display().to_string(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, message),
+    };
+    for f in frames {
+        if f.positions.len() != mesh.nodes.len()
+            || f.positions.iter().flatten().any(|v| !v.is_finite())
+            || !f.time_s.is_finite()
+        {
+            return Err(fail(format!(
+                "a frame has {} positions for {} nodes, or a non-finite value",
+                f.positions.len(),
+                mesh.nodes.len()
+            )));
+        }
+        validate(mesh, &[f.displacement.to_vec()], &[0.0]).map_err(fail)?;
+    }
+    frames.par_iter().enumerate().try_for_each(|(i, f)| {
+        let mut moved = mesh.clone();
+        for (n, p) in moved.nodes.iter_mut().zip(f.positions) {
+            *n = nalgebra::Vector3::new(p[0], p[1], p[2]);
+        }
+        let mut s = String::new();
+        header(&mut s);
+        piece_open(&mut s, &moved);
+        s.push_str("      <PointData Vectors=\"displacement\" Scalars=\"displacement_magnitude\">\n");
+        float_array(&mut s, "displacement", 3, nodal(f.displacement, 0), 8);
+        float_array(&mut s, "rotation", 3, nodal(f.displacement, 3), 8);
+        let magnitude = f
+            .displacement
+            .chunks_exact(DOFS_PER_NODE)
+            .map(|u| (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt());
+        float_array(&mut s, "displacement_magnitude", 1, magnitude, 8);
+        s.push_str("      </PointData>\n");
+        s.push_str(&geometry_xml(&moved));
+        footer(&mut s);
+        write_atomic(&dir.join(format!("{stem}_{i:03}.vtu")), s.as_bytes())
+    })?;
+    let mut pvd = String::new();
+    pvd.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n");
+    for (i, f) in frames.iter().enumerate() {
+        let _ = writeln!(
+            pvd,
+            "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{stem}_{i:03}.vtu\"/>",
+            ryu::Buffer::new().format_finite(f.time_s)
+        );
+    }
+    pvd.push_str("  </Collection>\n</VTKFile>\n");
+    write_atomic(&dir.join(format!("{stem}.pvd")), pvd.as_bytes())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

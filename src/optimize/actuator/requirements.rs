@@ -361,6 +361,7 @@ impl Requirements {
                 },
                 wing: t.wing.clone(),
                 drive: t.drive.clone(),
+                aerodynamics: None,
             }),
         }
     }

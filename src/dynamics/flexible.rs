@@ -1,0 +1,841 @@
+//! Kineto-elastodynamics of the actuator: small elastic deformation about the rigid motion
+//! (Turcic & Midha 1984; Erdman & Sandor, *Mechanism Design*, ch. 7 "instantaneous structure").
+//!
+//! Model. At crank angle θ the structure is the FE model of `analyze` meshed at θ — the same
+//! beams, shells, joints, drive spring and PRBM spring — with reduced stiffness K(θ) and mass
+//! M(θ). The total motion of every nodal DOF is the rigid motion of its link plus the elastic
+//! displacement u, in global axes; the rigid motion is prescribed (the crank turns at constant
+//! ω₂ behind the gear train's compliance), so
+//!
+//! `M(θ) ü + C (u̇ − W(θ) u) + (K(θ) + K_σ(θ)) u = −M(θ) a_r(θ) + f_s(θ) + M(θ) g + f_a(θ)`
+//!
+//! - `a_r`: the rigid acceleration field of the mechanism ([`super::model::Topology::rigid_field`]);
+//!   `f_s` the PRBM spring's moment on the rocker at the rigid configuration, `M g` gravity
+//!   when `loads.gravity` is given, `f_a` the quasi-steady aerodynamic load of the rigid
+//!   flapping ([`super::aerodynamics`]).
+//! - `K_σ(θ)`: the geometric stiffness of the element forces of the quasi-static state under
+//!   these loads (the coupler's axial force, the membrane's in-plane forces; assembled as for
+//!   prestressed modes, [`crate::assembly::geometric`]).
+//! - Damping acts on the deformation rates in the links' own frames: the global rate of an
+//!   elastic displacement riding on a link turning at ω is `u̇ = u̇_link + ω x̂ × u`, so the
+//!   damping force is `C (u̇ − W u)` with `W` the block-diagonal `ω x̂ ×` of each node's link
+//!   (this keeps the stiffness-proportional part from producing forces from the frame's
+//!   rotation alone). C is the design's Rayleigh `αM + βK`, its discrete dampers, and its
+//!   hysteretic loss factors as the equivalent viscous `K_η / ω₁` at the first elastic mode.
+//!
+//! Left out: the rate of change of the consistent mass matrix with the configuration (the
+//! Coriolis/centripetal coupling of the rotating element interpolation, `Ṁ u̇`; the option
+//! [`FlexibleOptions::coriolis`] adds it, and a test shows it changes the results by < 1 %),
+//! and the elastic motion's effect back on the rigid motion (the crank speed is imposed).
+//!
+//! Numerics.
+//! - **Crank-angle models.** The FE model is assembled at `model_angles` crank angles equally
+//!   spaced over the turn (the same node numbering and constraint columns at every angle).
+//! - **Configuration-dependent Ritz basis** (Wilson's load-dependent Ritz vectors with modes):
+//!   the quasi-static responses `K⁻¹ f` to the inertial and to the remaining loads at
+//!   `basis_angles` of those angles, and the lowest `modes_per_angle` modes of `K + K_σ` at
+//!   `mode_angles` of them, M-orthonormalised together (vectors dependent to 1e-9 dropped).
+//!   One basis serves the whole turn, so the elastic displacement `u = V q` is continuous and
+//!   its coordinates mean the same at every angle. Convergence with the number of vectors is
+//!   tested.
+//! - **Interpolation.** The reduced matrices `VᵀKV`, `VᵀMV`, … and load vectors are periodic,
+//!   smooth functions of θ; between the model angles they are interpolated trigonometrically
+//!   (spectral accuracy; [`FlexibleCycle::interpolation_error`] is measured against a model
+//!   assembled half-way between two angles).
+//! - **Time integration**: Newmark's average-acceleration rule (γ = ½, β = ¼: second order,
+//!   unconditionally stable, no numerical damping; Newmark 1959, Hughes, *The Finite Element
+//!   Method*, §9.1), with the effective matrix of each step of the period factorized once.
+//! - **Periodic steady state** by shooting: the Newmark map over one period is affine,
+//!   `x(T) = Φ x(0) + g` for the state x = (q, q̇), so the periodic state solves
+//!   `(I − Φ) x₀ = g` (Φ from 2r unit initial states integrated through one period — the
+//!   reduced system is small). Lightly damped actuators need many periods to forget their
+//!   start; shooting is exact for any damping. The response is then integrated through
+//!   `periods` periods from x₀, and the reported periodicity error is the largest change of q
+//!   between the last two periods relative to the largest |q|. [`SteadyState::Transient`]
+//!   integrates from the quasi-static state instead.
+
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+use sprs::CsMat;
+
+use super::model::{model_at, motion_at, AngleModel, LinkId, Topology};
+use crate::assembly::geometric::{assemble_geometric_stiffness, ElementPrestress};
+use crate::element::DOFS_PER_NODE;
+use crate::error::Error;
+use crate::mechanism::{FourBar, LinkageMotion};
+use crate::solve::{self, EigenOptions, SolverChoice};
+
+/// How the periodic steady state is reached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SteadyState {
+    /// Shooting on the period map (exact; default).
+    #[default]
+    Shooting,
+    /// Plain integration from the quasi-static state through `periods` periods.
+    Transient,
+}
+
+/// Options of the flexible analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlexibleOptions {
+    /// Crank angles at which the FE model is assembled (default 36).
+    pub model_angles: usize,
+    /// Model angles whose quasi-static responses join the basis (default 12).
+    pub basis_angles: usize,
+    /// Model angles whose modes join the basis (default 4).
+    pub mode_angles: usize,
+    /// Modes per mode angle (default 8).
+    pub modes_per_angle: usize,
+    /// Add the `Ṁ u̇` coupling (default false).
+    pub coriolis: bool,
+    pub steady_state: SteadyState,
+}
+
+impl Default for FlexibleOptions {
+    fn default() -> Self {
+        Self {
+            model_angles: 36,
+            basis_angles: 12,
+            mode_angles: 4,
+            modes_per_angle: 8,
+            coriolis: false,
+            steady_state: SteadyState::Shooting,
+        }
+    }
+}
+
+/// `Y = A X` for a CSC matrix and a dense matrix.
+pub(crate) fn spmm(a: &CsMat<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {
+    let xt = x.transpose();
+    let mut yt = DMatrix::<f64>::zeros(x.ncols(), a.rows());
+    for (j, col) in a.outer_iterator().enumerate() {
+        let src: Vec<f64> = xt.column(j).iter().copied().collect();
+        for (i, &v) in col.iter() {
+            let mut dst = yt.column_mut(i);
+            for (d, s) in dst.iter_mut().zip(&src) {
+                *d += v * s;
+            }
+        }
+    }
+    yt.transpose()
+}
+
+fn csc_vec(a: &CsMat<f64>, x: &[f64]) -> Vec<f64> {
+    crate::statics::load_vector::csc_matvec(a, x)
+}
+
+/// `Tᵀ f` for the reduction's T.
+fn reduce(t: &CsMat<f64>, f: &[f64]) -> DVector<f64> {
+    DVector::from_iterator(
+        t.cols(),
+        t.outer_iterator().map(|col| col.iter().map(|(r, &v)| v * f[r]).sum::<f64>()),
+    )
+}
+
+/// Everything the time integration needs at one model angle, in the Ritz coordinates.
+#[derive(Debug, Clone)]
+pub struct ReducedModel {
+    pub k: DMatrix<f64>,
+    pub m: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    /// `−Vᵀ C W V`: the frame-rotation correction of the damping (a stiffness-like term).
+    pub kw: DMatrix<f64>,
+    pub f: DVector<f64>,
+    /// Drive torque `= rk·q + rm·q̈ + rc·q̇ + rw·q − f_drive`.
+    pub rk: DVector<f64>,
+    pub rm: DVector<f64>,
+    pub rc: DVector<f64>,
+    pub rw: DVector<f64>,
+    pub f_drive: f64,
+    /// Wing centre-of-mass displacement rows (y, z), m per unit q.
+    pub wing: [DVector<f64>; 2],
+}
+
+impl ReducedModel {
+    fn axpy(&mut self, w: f64, o: &ReducedModel) {
+        self.k += &o.k * w;
+        self.m += &o.m * w;
+        self.c += &o.c * w;
+        self.kw += &o.kw * w;
+        self.f += &o.f * w;
+        self.rk += &o.rk * w;
+        self.rm += &o.rm * w;
+        self.rc += &o.rc * w;
+        self.rw += &o.rw * w;
+        self.f_drive += w * o.f_drive;
+        self.wing[0] += &o.wing[0] * w;
+        self.wing[1] += &o.wing[1] * w;
+    }
+
+    fn zeros_like(o: &ReducedModel) -> Self {
+        let r = o.k.nrows();
+        let z = || DVector::zeros(r);
+        ReducedModel {
+            k: DMatrix::zeros(r, r),
+            m: DMatrix::zeros(r, r),
+            c: DMatrix::zeros(r, r),
+            kw: DMatrix::zeros(r, r),
+            f: z(),
+            rk: z(),
+            rm: z(),
+            rc: z(),
+            rw: z(),
+            f_drive: 0.0,
+            wing: [z(), z()],
+        }
+    }
+}
+
+/// Trigonometric interpolation weights (and their derivatives in x) of N equally spaced
+/// periodic samples x_j = 2πj/N at x.
+pub fn trig_weights(n: usize, x: f64) -> (Vec<f64>, Vec<f64>) {
+    let nf = n as f64;
+    let mut w = vec![0.0; n];
+    let mut dw = vec![0.0; n];
+    for j in 0..n {
+        let d = x - std::f64::consts::TAU * j as f64 / nf;
+        let s = (0.5 * d).sin();
+        if s.abs() < 1e-12 {
+            // At a node: the weight is 1 there (and its slope 0: the kernel is even).
+            w[j] = 1.0;
+            dw[j] = 0.0;
+            continue;
+        }
+        let (sn, cn) = (0.5 * nf * d).sin_cos();
+        let c = (0.5 * d).cos();
+        if n % 2 == 1 {
+            w[j] = sn / (nf * s);
+            dw[j] = (0.5 * nf * cn * s - 0.5 * sn * c) / (nf * s * s);
+        } else {
+            w[j] = sn * c / (nf * s);
+            dw[j] = (0.5 * nf * cn * c / s - 0.5 * sn / (s * s)) / nf;
+        }
+    }
+    (w, dw)
+}
+
+/// The crank-angle models, the basis and the reduced models.
+pub struct FlexibleModel {
+    pub models: Vec<AngleModel>,
+    pub motions: Vec<LinkageMotion>,
+    pub topology: Topology,
+    /// Ritz basis on the reduced DOFs, `n × r`.
+    pub basis: DMatrix<f64>,
+    /// The same on all nodal DOFs (`T V`).
+    pub basis_full: DMatrix<f64>,
+    pub reduced: Vec<ReducedModel>,
+    /// First elastic natural frequency at the first model angle, Hz.
+    pub first_frequency_hz: f64,
+    /// Relative Frobenius error of the interpolated reduced K and M half-way between the first
+    /// two model angles, against the model assembled there.
+    pub interpolation_error: f64,
+    pub warnings: Vec<String>,
+}
+
+/// Loads of the rigid motion at one model angle (all nodal DOFs): inertial, and the rest
+/// (spring, gravity, air).
+pub struct AngleLoads {
+    pub inertial: Vec<f64>,
+    pub other: Vec<f64>,
+}
+
+/// The loads of the rigid motion on the model.
+pub fn rigid_loads(
+    model: &AngleModel,
+    topology: &Topology,
+    motion: &LinkageMotion,
+    spring: Option<super::rigid::RockerSpring>,
+    gravity: Option<[f64; 3]>,
+    aero: Option<&super::aerodynamics::WingAerodynamics>,
+) -> AngleLoads {
+    let a = topology.rigid_field(&model.mesh, motion, true);
+    let inertial: Vec<f64> = csc_vec(&model.system.m_full, &a)
+        .into_iter()
+        .map(|v| -v)
+        .collect();
+    let n = model.mesh.node_count();
+    let mut other = vec![0.0; n * DOFS_PER_NODE];
+    if let Some(g) = gravity {
+        let field = crate::statics::load_vector::uniform_translation(n, &g);
+        other = csc_vec(&model.system.m_full, &field);
+    }
+    if let Some(s) = spring {
+        other[topology.rocker_d * DOFS_PER_NODE + 3] -=
+            s.stiffness * (motion.rocker.angle - s.unstressed_angle);
+    }
+    if let Some(a) = aero {
+        let fa = a.nodal_loads(&model.mesh, &model.design, topology, &motion.rocker);
+        for (o, v) in other.iter_mut().zip(fa) {
+            *o += v;
+        }
+    }
+    AngleLoads { inertial, other }
+}
+
+/// Inputs of [`FlexibleModel::build`].
+pub struct FlexibleSetup<'a> {
+    pub design: &'a crate::design::Design,
+    pub file: &'a str,
+    pub linkage: &'a FourBar,
+    /// Crank angle of the first sample, rad.
+    pub start_angle: f64,
+    /// Signed crank speed, rad/s.
+    pub crank_speed: f64,
+    pub spring: Option<super::rigid::RockerSpring>,
+    pub gravity: Option<[f64; 3]>,
+    pub aero: Option<&'a super::aerodynamics::WingAerodynamics>,
+    pub drive_damping: Option<f64>,
+    pub options: FlexibleOptions,
+}
+
+fn solve_err(file: &str) -> impl Fn(solve::SolveError) -> Error + '_ {
+    move |source| Error::Solve {
+        file: file.to_string(),
+        source,
+    }
+}
+
+/// Sparse Cholesky of a reduced stiffness, solving for several right-hand sides.
+fn static_solves(
+    k: &CsMat<f64>,
+    rhs: &[DVector<f64>],
+    file: &str,
+) -> Result<Vec<DVector<f64>>, Error> {
+    use faer::linalg::solvers::Solve;
+    let kf = solve::as_faer(k).map_err(solve_err(file))?;
+    let llt = kf.sp_cholesky(faer::Side::Lower).map_err(|_| {
+        Error::invalid(
+            file,
+            "actuator",
+            "the structure at a crank angle of the cycle is not held (its stiffness is singular): every link must be held by the drive and the joints",
+        )
+    })?;
+    let n = k.rows();
+    let mut b = faer::Mat::<f64>::from_fn(n, rhs.len(), |i, j| rhs[j][i]);
+    llt.solve_in_place(b.as_mut());
+    Ok((0..rhs.len())
+        .map(|j| DVector::from_iterator(n, (0..n).map(|i| b[(i, j)])))
+        .collect())
+}
+
+impl FlexibleModel {
+    /// Assembles the crank-angle models, builds the Ritz basis and the reduced models.
+    pub fn build(setup: &FlexibleSetup<'_>) -> Result<Self, Error> {
+        let o = &setup.options;
+        let nm = o.model_angles;
+        let file = setup.file;
+        let dir = setup.crank_speed.signum();
+        let angles: Vec<f64> = (0..nm)
+            .map(|j| setup.start_angle + dir * std::f64::consts::TAU * j as f64 / nm as f64)
+            .collect();
+        let models: Vec<AngleModel> = angles
+            .par_iter()
+            .map(|&a| model_at(setup.design, file, a))
+            .collect::<Result<_, _>>()?;
+        let motions: Vec<LinkageMotion> = angles
+            .iter()
+            .map(|&a| motion_at(setup.linkage, a, setup.crank_speed, file))
+            .collect::<Result<_, _>>()?;
+        let topology = Topology::of(&models[0], &motions[0], file)?;
+        let rayleigh = crate::modal::damping::rayleigh_coefficients(setup.design.damping.as_ref())
+            .unwrap_or(crate::modal::damping::RayleighCoefficients {
+                alpha: 0.0,
+                beta: 0.0,
+            });
+        // Per angle: loads, quasi-static state, geometric stiffness.
+        struct PerAngle {
+            f_in: DVector<f64>,
+            f_other: DVector<f64>,
+            f_full: Vec<f64>,
+            statics: [DVector<f64>; 2],
+            k_sigma: Option<crate::assembly::geometric::GeometricStiffness>,
+        }
+        let per: Vec<PerAngle> = models
+            .par_iter()
+            .zip(&motions)
+            .map(|(model, motion)| -> Result<PerAngle, Error> {
+                let loads = rigid_loads(
+                    model,
+                    &topology,
+                    motion,
+                    setup.spring,
+                    setup.gravity,
+                    setup.aero,
+                );
+                let t = &model.system.reduction.t;
+                let f_in = reduce(t, &loads.inertial);
+                let f_other = reduce(t, &loads.other);
+                let total = &f_in + &f_other;
+                let sol = static_solves(&model.system.k, &[f_in.clone(), f_other.clone(), total], file)?;
+                let u_full = model.system.reduction.expand(sol[2].as_slice());
+                let mut plain = model.design.clone();
+                plain.loads = None;
+                let r = crate::statics::recovery::element_resultants(
+                    &plain,
+                    &model.mesh,
+                    &u_full,
+                    file,
+                )?;
+                let prestress = ElementPrestress {
+                    beams: r.beam_axial_force,
+                    shells: r.shell_membrane_force,
+                };
+                let k_sigma = Some(assemble_geometric_stiffness(
+                    &model.design,
+                    &model.mesh,
+                    &model.system,
+                    &prestress,
+                    file,
+                )?);
+                let f_full: Vec<f64> = loads
+                    .inertial
+                    .iter()
+                    .zip(&loads.other)
+                    .map(|(a, b)| a + b)
+                    .collect();
+                Ok(PerAngle {
+                    f_in,
+                    f_other,
+                    f_full,
+                    statics: [sol[0].clone(), sol[1].clone()],
+                    k_sigma,
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let k_total = |j: usize| -> CsMat<f64> {
+            match &per[j].k_sigma {
+                Some(g) => crate::assembly::geometric::sum(&models[j].system.k, &g.k),
+                None => models[j].system.k.clone(),
+            }
+        };
+        // Modes at the mode angles.
+        let every = |count: usize| -> Vec<usize> {
+            let count = count.clamp(1, nm);
+            (0..count).map(|i| i * nm / count).collect()
+        };
+        let mode_sets: Vec<(Vec<f64>, faer::Mat<f64>)> = every(o.mode_angles)
+            .par_iter()
+            .map(|&j| {
+                let k = k_total(j);
+                let n = k.rows();
+                let (sol, _) = solve::solve(
+                    &k,
+                    &models[j].system.m,
+                    SolverChoice::Auto,
+                    &EigenOptions {
+                        modes: o.modes_per_angle.min(n),
+                        shift: None,
+                        tolerance: 1e-8,
+                    },
+                )
+                .map_err(solve_err(file))?;
+                Ok((sol.eigenvalues, sol.eigenvectors))
+            })
+            .collect::<Result<_, Error>>()?;
+        let first_frequency_hz = mode_sets[0]
+            .0
+            .iter()
+            .find(|&&l| l > 0.0)
+            .map(|l| l.sqrt() / std::f64::consts::TAU)
+            .unwrap_or(0.0);
+        // Candidate vectors.
+        let n = models[0].system.k.rows();
+        let mut cand: Vec<DVector<f64>> = Vec::new();
+        for j in every(o.basis_angles) {
+            for s in &per[j].statics {
+                cand.push(s.clone());
+            }
+        }
+        for (_, vecs) in &mode_sets {
+            for c in 0..vecs.ncols() {
+                cand.push(DVector::from_iterator(n, (0..n).map(|i| vecs[(i, c)])));
+            }
+        }
+        // M-orthonormalisation (modified Gram–Schmidt, twice) in the first model's mass.
+        let m0 = &models[0].system.m;
+        let mdot = |a: &DVector<f64>, b: &DVector<f64>| -> f64 {
+            let mb = csc_vec(m0, b.as_slice());
+            a.iter().zip(&mb).map(|(x, y)| x * y).sum()
+        };
+        let mut basis: Vec<DVector<f64>> = Vec::new();
+        for v in cand {
+            let norm0 = mdot(&v, &v).sqrt();
+            if !(norm0 > 0.0) {
+                continue;
+            }
+            let mut w = v / norm0;
+            for _ in 0..2 {
+                for b in &basis {
+                    let p = mdot(b, &w);
+                    w -= b * p;
+                }
+            }
+            let nw = mdot(&w, &w).sqrt();
+            if nw > 1e-9 {
+                basis.push(w / nw);
+            }
+        }
+        let r = basis.len();
+        let v = DMatrix::from_columns(&basis);
+        let t = &models[0].system.reduction.t;
+        let v_full = spmm(t, &v);
+        // W V_full at each angle: ω x̂ × on translations and rotations of each node.
+        let w_times = |motion: &LinkageMotion| -> DMatrix<f64> {
+            let omega = topology.node_angular_velocity(motion);
+            let mut out = DMatrix::zeros(v_full.nrows(), r);
+            for (node, w) in omega.iter().enumerate() {
+                if *w == 0.0 {
+                    continue;
+                }
+                for c in 0..r {
+                    for off in [0, 3] {
+                        let b = node * DOFS_PER_NODE + off;
+                        let (y, z) = (v_full[(b + 1, c)], v_full[(b + 2, c)]);
+                        out[(b + 1, c)] = -w * z;
+                        out[(b + 2, c)] = w * y;
+                    }
+                }
+            }
+            out
+        };
+        let (alpha, beta) = (rayleigh.alpha, rayleigh.beta);
+        let omega1 = std::f64::consts::TAU * first_frequency_hz;
+        let drive_damper = setup.drive_damping.filter(|_| {
+            topology.drive_dof / DOFS_PER_NODE != topology.link_nodes[0][0]
+        });
+        let crank_a_rx = topology.link_nodes[0][0] * DOFS_PER_NODE + 3;
+        let wing_mass_rows = |model: &AngleModel| -> Option<[Vec<f64>; 2]> {
+            if !topology.wing_node.iter().any(|&w| w) {
+                return None;
+            }
+            let nf = model.mesh.node_count() * DOFS_PER_NODE;
+            let mut rows = [vec![0.0; nf], vec![0.0; nf]];
+            for (k, row) in rows.iter_mut().enumerate() {
+                let mut e = vec![0.0; nf];
+                for (i, &w) in topology.wing_node.iter().enumerate() {
+                    if w {
+                        e[i * DOFS_PER_NODE + 1 + k] = 1.0;
+                    }
+                }
+                *row = csc_vec(&model.system.m_full, &e);
+            }
+            Some(rows)
+        };
+        let reduced: Vec<ReducedModel> = (0..nm)
+            .into_par_iter()
+            .map(|j| {
+                let model = &models[j];
+                let sys = &model.system;
+                let kv = spmm(&k_total(j), &v);
+                let k_el = spmm(&sys.k, &v);
+                let mv = spmm(&sys.m, &v);
+                let kr = v.transpose() * &kv;
+                let mr = v.transpose() * &mv;
+                let mut cr = &mr * alpha + v.transpose() * &k_el * beta;
+                if let Some(cd) = &model.damping.c_discrete {
+                    cr += v.transpose() * spmm(cd, &v);
+                }
+                if let (Some(kl), true) = (&model.damping.k_loss, omega1 > 0.0) {
+                    cr += v.transpose() * spmm(kl, &v) / omega1;
+                }
+                let wv = w_times(&motions[j]);
+                let mfw = spmm(&sys.m_full, &wv);
+                let kfw = spmm(&sys.k_full, &wv);
+                let cw = &mfw * alpha + &kfw * beta;
+                // Tᵀ C_full W T V projected on V: (T V)ᵀ C_full W (T V).
+                let kw = -(v_full.transpose() * &cw);
+                let f = v.transpose() * (&per[j].f_in + &per[j].f_other);
+                let dof = topology.drive_dof;
+                let mfv = spmm(&sys.m_full, &v_full);
+                let kfv = spmm(&sys.k_full, &v_full);
+                let mut rk: DVector<f64> = kfv.row(dof).transpose();
+                if let Some(g) = &per[j].k_sigma {
+                    let gv = spmm(&g.k_full, &v_full);
+                    rk += gv.row(dof).transpose();
+                }
+                let rm: DVector<f64> = mfv.row(dof).transpose();
+                let mut rc: DVector<f64> = &rm * alpha + kfv.row(dof).transpose() * beta;
+                if let Some(c) = drive_damper {
+                    rc -= v_full.row(crank_a_rx).transpose() * c;
+                }
+                let rw: DVector<f64> = -cw.row(dof).transpose();
+                let wing = match wing_mass_rows(model) {
+                    Some(rows) => {
+                        let mass: f64 = {
+                            let mut e = vec![0.0; rows[0].len()];
+                            for (i, &w) in topology.wing_node.iter().enumerate() {
+                                if w {
+                                    e[i * DOFS_PER_NODE + 1] = 1.0;
+                                }
+                            }
+                            e.iter().zip(&rows[0]).map(|(a, b)| a * b).sum()
+                        };
+                        rows.map(|row| {
+                            DVector::from_iterator(
+                                r,
+                                (0..r).map(|c| {
+                                    row.iter()
+                                        .zip(v_full.column(c).iter())
+                                        .map(|(a, b)| a * b)
+                                        .sum::<f64>()
+                                        / mass
+                                }),
+                            )
+                        })
+                    }
+                    None => [DVector::zeros(r), DVector::zeros(r)],
+                };
+                ReducedModel {
+                    k: kr,
+                    m: mr,
+                    c: cr,
+                    kw,
+                    f,
+                    rk,
+                    rm,
+                    rc,
+                    rw,
+                    f_drive: per[j].f_full[dof],
+                    wing,
+                }
+            })
+            .collect();
+        // Interpolation check half-way between the first two angles.
+        let half = setup.start_angle + dir * 0.5 * std::f64::consts::TAU / nm as f64;
+        let mid = model_at(setup.design, file, half)?;
+        let kv = spmm(&mid.system.k, &v);
+        let k_direct = v.transpose() * kv;
+        let m_direct = v.transpose() * spmm(&mid.system.m, &v);
+        let (w, _) = trig_weights(nm, 0.5 * std::f64::consts::TAU / nm as f64);
+        let mut k_int = DMatrix::zeros(r, r);
+        let mut m_int = DMatrix::zeros(r, r);
+        for j in 0..nm {
+            let kj = v.transpose() * spmm(&models[j].system.k, &v);
+            k_int += kj * w[j];
+            m_int += &reduced[j].m * w[j];
+        }
+        let interpolation_error = ((&k_int - &k_direct).norm() / k_direct.norm())
+            .max((&m_int - &m_direct).norm() / m_direct.norm());
+        let mut warnings = Vec::new();
+        if interpolation_error > 1e-3 {
+            warnings.push(format!(
+                "the reduced matrices interpolated between the {nm} crank-angle models differ by {:.1e} from a model assembled between them: use more model angles",
+                interpolation_error
+            ));
+        }
+        Ok(FlexibleModel {
+            models,
+            motions,
+            topology,
+            basis: v,
+            basis_full: v_full,
+            reduced,
+            first_frequency_hz,
+            interpolation_error,
+            warnings,
+        })
+    }
+
+    /// The reduced model interpolated at crank phase x = ω t (rad, in the direction of
+    /// motion), and its derivative in x.
+    pub fn at(&self, x: f64) -> (ReducedModel, ReducedModel) {
+        let n = self.reduced.len();
+        let (w, dw) = trig_weights(n, x);
+        let mut a = ReducedModel::zeros_like(&self.reduced[0]);
+        let mut d = ReducedModel::zeros_like(&self.reduced[0]);
+        for j in 0..n {
+            if w[j] != 0.0 {
+                a.axpy(w[j], &self.reduced[j]);
+            }
+            if dw[j] != 0.0 {
+                d.axpy(dw[j], &self.reduced[j]);
+            }
+        }
+        (a, d)
+    }
+
+    /// The basis size r.
+    pub fn basis_size(&self) -> usize {
+        self.basis.ncols()
+    }
+
+    /// Link of each mesh node.
+    pub fn node_link(&self) -> &[LinkId] {
+        &self.topology.node_link
+    }
+}
+
+/// One time step of the response.
+#[derive(Debug, Clone)]
+pub struct ResponseStep {
+    pub q: DVector<f64>,
+    pub v: DVector<f64>,
+    pub a: DVector<f64>,
+}
+
+/// The periodic response over one period.
+#[derive(Debug, Clone)]
+pub struct PeriodicResponse {
+    /// Steps 0…M−1 of the last period.
+    pub steps: Vec<ResponseStep>,
+    /// The per-step interpolated models (value, derivative in phase).
+    pub models: Vec<(ReducedModel, ReducedModel)>,
+    pub periodicity_error: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// |ω₂|, rad/s.
+    pub crank_speed: f64,
+}
+
+/// Integrates the reduced equations to the periodic steady state.
+pub fn periodic_response(
+    model: &FlexibleModel,
+    crank_speed: f64,
+    steps_per_period: usize,
+    periods: usize,
+    options: &FlexibleOptions,
+    file: &str,
+) -> Result<PeriodicResponse, Error> {
+    let ms = steps_per_period;
+    let w = crank_speed.abs();
+    let dt = std::f64::consts::TAU / w / ms as f64;
+    let models: Vec<(ReducedModel, ReducedModel)> = (0..ms)
+        .into_par_iter()
+        .map(|k| model.at(std::f64::consts::TAU * k as f64 / ms as f64))
+        .collect();
+    // Effective damping (with the optional Ṁ coupling) and stiffness at each step.
+    let c_eff: Vec<DMatrix<f64>> = models
+        .iter()
+        .map(|(a, d)| {
+            if options.coriolis {
+                &a.c + &d.m * w
+            } else {
+                a.c.clone()
+            }
+        })
+        .collect();
+    let k_eff: Vec<DMatrix<f64>> = models.iter().map(|(a, _)| &a.k + &a.kw).collect();
+    let singular = || {
+        Error::invalid(
+            file,
+            "actuator",
+            "the reduced equations of motion are singular at a step of the cycle",
+        )
+    };
+    let lus: Vec<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>> = (0..ms)
+        .into_par_iter()
+        .map(|k| (&models[k].0.m + &c_eff[k] * (0.5 * dt) + &k_eff[k] * (0.25 * dt * dt)).lu())
+        .collect();
+    let m_lu: Vec<_> = [0usize].iter().map(|&k| models[k].0.m.clone().lu()).collect();
+    let r = model.basis_size();
+    // One Newmark step from step index k to k+1 on matrix-valued states (columns).
+    let step = |k: usize,
+                q: &DMatrix<f64>,
+                v: &DMatrix<f64>,
+                a: &DMatrix<f64>,
+                loaded: bool|
+     -> Option<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+        let k1 = (k + 1) % ms;
+        let qs = q + v * dt + a * (0.25 * dt * dt);
+        let vs = v + a * (0.5 * dt);
+        let mut rhs = -(&c_eff[k1] * &vs) - &k_eff[k1] * &qs;
+        if loaded {
+            for mut col in rhs.column_iter_mut() {
+                col += &models[k1].0.f;
+            }
+        }
+        let a1 = lus[k1].solve(&rhs)?;
+        let q1 = qs + &a1 * (0.25 * dt * dt);
+        let v1 = vs + &a1 * (0.5 * dt);
+        Some((q1, v1, a1))
+    };
+    let accel0 = |q: &DMatrix<f64>, v: &DMatrix<f64>, loaded: bool| -> Option<DMatrix<f64>> {
+        let mut rhs = -(&c_eff[0] * v) - &k_eff[0] * q;
+        if loaded {
+            for mut col in rhs.column_iter_mut() {
+                col += &models[0].0.f;
+            }
+        }
+        m_lu[0].solve(&rhs)
+    };
+    let (mut q, mut v) = match options.steady_state {
+        SteadyState::Shooting => {
+            // Homogeneous period map from 2r unit states, and the loaded response from rest.
+            let mut qh = DMatrix::zeros(r, 2 * r);
+            let mut vh = DMatrix::zeros(r, 2 * r);
+            for i in 0..r {
+                qh[(i, i)] = 1.0;
+                vh[(i, r + i)] = 1.0;
+            }
+            let mut ah = accel0(&qh, &vh, false).ok_or_else(singular)?;
+            let mut qp = DMatrix::zeros(r, 1);
+            let mut vp = DMatrix::zeros(r, 1);
+            let mut ap = accel0(&qp, &vp, true).ok_or_else(singular)?;
+            for k in 0..ms {
+                let (a, b, c) = step(k, &qh, &vh, &ah, false).ok_or_else(singular)?;
+                (qh, vh, ah) = (a, b, c);
+                let (a, b, c) = step(k, &qp, &vp, &ap, true).ok_or_else(singular)?;
+                (qp, vp, ap) = (a, b, c);
+            }
+            let mut phi = DMatrix::zeros(2 * r, 2 * r);
+            phi.view_mut((0, 0), (r, 2 * r)).copy_from(&qh);
+            phi.view_mut((r, 0), (r, 2 * r)).copy_from(&vh);
+            let mut g = DVector::zeros(2 * r);
+            g.rows_mut(0, r).copy_from(&qp.column(0));
+            g.rows_mut(r, r).copy_from(&vp.column(0));
+            let lhs = DMatrix::identity(2 * r, 2 * r) - phi;
+            let x0 = lhs.lu().solve(&g).ok_or_else(|| {
+                Error::invalid(
+                    file,
+                    "actuator",
+                    "the cycle has no unique periodic response (an undamped resonance of the flapping harmonics)",
+                )
+            })?;
+            (
+                DMatrix::from_column_slice(r, 1, x0.rows(0, r).as_slice()),
+                DMatrix::from_column_slice(r, 1, x0.rows(r, r).as_slice()),
+            )
+        }
+        SteadyState::Transient => {
+            let q0 = models[0].0.k.clone().lu().solve(&models[0].0.f).ok_or_else(singular)?;
+            (DMatrix::from_column_slice(r, 1, q0.as_slice()), DMatrix::zeros(r, 1))
+        }
+    };
+    let mut a = accel0(&q, &v, true).ok_or_else(singular)?;
+    let mut previous: Vec<DVector<f64>> = Vec::new();
+    let mut current: Vec<ResponseStep> = Vec::new();
+    for p in 0..periods.max(1) {
+        if p > 0 {
+            previous = current.iter().map(|s| s.q.clone()).collect();
+        } else {
+            previous = vec![q.column(0).into_owned()];
+        }
+        current = Vec::with_capacity(ms);
+        for k in 0..ms {
+            current.push(ResponseStep {
+                q: q.column(0).into_owned(),
+                v: v.column(0).into_owned(),
+                a: a.column(0).into_owned(),
+            });
+            let (q1, v1, a1) = step(k, &q, &v, &a, true).ok_or_else(singular)?;
+            (q, v, a) = (q1, v1, a1);
+        }
+    }
+    let scale = current.iter().map(|s| s.q.norm()).fold(0.0, f64::max);
+    let periodicity_error = if previous.len() == ms {
+        current
+            .iter()
+            .zip(&previous)
+            .map(|(s, p)| (&s.q - p).norm())
+            .fold(0.0, f64::max)
+    } else {
+        (q.column(0) - &current[0].q).norm()
+    } / scale.max(f64::MIN_POSITIVE);
+    Ok(PeriodicResponse {
+        steps: current,
+        models,
+        periodicity_error,
+        dt,
+        crank_speed: w,
+    })
+}
