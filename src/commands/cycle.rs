@@ -58,7 +58,12 @@ impl CycleRun {
     pub fn warnings(&self) -> Vec<String> {
         self.designs
             .iter()
-            .flat_map(|d| d.result.warnings.iter().map(move |w| format!("{}: {w}", d.file)))
+            .flat_map(|d| {
+                d.result
+                    .warnings
+                    .iter()
+                    .map(move |w| format!("{}: {w}", d.file))
+            })
             .collect()
     }
 

@@ -489,7 +489,10 @@ impl Design {
         if let Some(a) = &act.aerodynamics {
             for (path, v) in [
                 ("aerodynamics.air_density", a.air_density),
-                ("aerodynamics.normal_force_coefficient", a.normal_force_coefficient),
+                (
+                    "aerodynamics.normal_force_coefficient",
+                    a.normal_force_coefficient,
+                ),
                 ("aerodynamics.forward_speed", a.forward_speed),
             ] {
                 if !(v.is_finite() && v >= 0.0) {

@@ -13,9 +13,11 @@
 //!   `f_s` the PRBM spring's moment on the rocker at the rigid configuration, `M g` gravity
 //!   when `loads.gravity` is given, `f_a` the quasi-steady aerodynamic load of the rigid
 //!   flapping ([`super::aerodynamics`]).
-//! - `K_σ(θ)`: the geometric stiffness of the element forces of the quasi-static state under
-//!   these loads (the coupler's axial force, the membrane's in-plane forces; assembled as for
-//!   prestressed modes, [`crate::assembly::geometric`]).
+//! - `K_σ(θ)`: the geometric stiffness of the beams' axial forces in the quasi-static state
+//!   under these loads (the coupler compressing or pulling the rocker, the spar's and battens'
+//!   centrifugal tension; assembled as for prestressed modes, [`crate::assembly::geometric`]).
+//!   The wing membrane's in-plane forces are left out: the untensioned film would wrinkle
+//!   under their compressive part (K + K_σ indefinite), which a linear model cannot follow.
 //! - Damping acts on the deformation rates in the links' own frames: the global rate of an
 //!   elastic displacement riding on a link turning at ω is `u̇ = u̇_link + ω x̂ × u`, so the
 //!   damping force is `C (u̇ − W u)` with `W` the block-diagonal `ω x̂ ×` of each node's link
@@ -42,9 +44,14 @@
 //!   smooth functions of θ; between the model angles they are interpolated trigonometrically
 //!   (spectral accuracy; [`FlexibleCycle::interpolation_error`] is measured against a model
 //!   assembled half-way between two angles).
-//! - **Time integration**: Newmark's average-acceleration rule (γ = ½, β = ¼: second order,
-//!   unconditionally stable, no numerical damping; Newmark 1959, Hughes, *The Finite Element
-//!   Method*, §9.1), with the effective matrix of each step of the period factorized once.
+//! - **Time integration**: the HHT-α method (Hilber, Hughes & Taylor 1977; Hughes, *The Finite
+//!   Element Method*, §9.3) with α = −0.05, γ = ½ − α, β = (1 − α)²/4: second order, with a
+//!   little algorithmic damping of the highest Ritz frequencies. The average-acceleration rule
+//!   (α = 0) conserves energy for constant coefficients, but with the coefficients changing
+//!   every step the stiff Ritz vectors (ωΔt ≫ 1, amplification ≈ −1) are pumped into a slowly
+//!   growing period-2 oscillation (a Floquet multiplier just above 1 on the shipped baseline);
+//!   α = −0.05 removes it and changes the baseline's largest deformation by 0.1 % and its
+//!   dissipation by 0.4 %. The effective matrix of each step of the period is factorized once.
 //! - **Periodic steady state** by shooting: the Newmark map over one period is affine,
 //!   `x(T) = Φ x(0) + g` for the state x = (q, q̇), so the periodic state solves
 //!   `(I − Φ) x₀ = g` (Φ from 2r unit initial states integrated through one period — the
@@ -88,6 +95,13 @@ pub struct FlexibleOptions {
     pub modes_per_angle: usize,
     /// Add the `Ṁ u̇` coupling (default false).
     pub coriolis: bool,
+    /// HHT-α parameter in [−⅓, 0] (default −0.05; 0 is Newmark's average acceleration).
+    pub hht_alpha: f64,
+    /// Include the geometric stiffness of the beams' axial forces (default true).
+    pub geometric_stiffness: bool,
+    /// Damp the deformation rates in the links' frames, `C (u̇ − W u)` (default true); false
+    /// damps the global elastic rates `C u̇`.
+    pub frame_damping: bool,
     pub steady_state: SteadyState,
 }
 
@@ -99,6 +113,9 @@ impl Default for FlexibleOptions {
             mode_angles: 4,
             modes_per_angle: 8,
             coriolis: false,
+            hht_alpha: -0.05,
+            geometric_stiffness: true,
+            frame_damping: true,
             steady_state: SteadyState::Shooting,
         }
     }
@@ -128,7 +145,8 @@ fn csc_vec(a: &CsMat<f64>, x: &[f64]) -> Vec<f64> {
 fn reduce(t: &CsMat<f64>, f: &[f64]) -> DVector<f64> {
     DVector::from_iterator(
         t.cols(),
-        t.outer_iterator().map(|col| col.iter().map(|(r, &v)| v * f[r]).sum::<f64>()),
+        t.outer_iterator()
+            .map(|col| col.iter().map(|(r, &v)| v * f[r]).sum::<f64>()),
     )
 }
 
@@ -366,7 +384,11 @@ impl FlexibleModel {
                 let f_in = reduce(t, &loads.inertial);
                 let f_other = reduce(t, &loads.other);
                 let total = &f_in + &f_other;
-                let sol = static_solves(&model.system.k, &[f_in.clone(), f_other.clone(), total], file)?;
+                let sol = static_solves(
+                    &model.system.k,
+                    &[f_in.clone(), f_other.clone(), total],
+                    file,
+                )?;
                 let u_full = model.system.reduction.expand(sol[2].as_slice());
                 let mut plain = model.design.clone();
                 plain.loads = None;
@@ -376,17 +398,23 @@ impl FlexibleModel {
                     &u_full,
                     file,
                 )?;
+                // Beams only: the membrane's in-plane compression would wrinkle the untensioned
+                // film (K + K_σ indefinite), which a linear model cannot follow.
                 let prestress = ElementPrestress {
                     beams: r.beam_axial_force,
-                    shells: r.shell_membrane_force,
+                    shells: vec![[0.0; 3]; r.shell_membrane_force.len()],
                 };
-                let k_sigma = Some(assemble_geometric_stiffness(
-                    &model.design,
-                    &model.mesh,
-                    &model.system,
-                    &prestress,
-                    file,
-                )?);
+                let k_sigma = if !setup.options.geometric_stiffness {
+                    None
+                } else {
+                    Some(assemble_geometric_stiffness(
+                        &model.design,
+                        &model.mesh,
+                        &model.system,
+                        &prestress,
+                        file,
+                    )?)
+                };
                 let f_full: Vec<f64> = loads
                     .inertial
                     .iter()
@@ -500,9 +528,9 @@ impl FlexibleModel {
         };
         let (alpha, beta) = (rayleigh.alpha, rayleigh.beta);
         let omega1 = std::f64::consts::TAU * first_frequency_hz;
-        let drive_damper = setup.drive_damping.filter(|_| {
-            topology.drive_dof / DOFS_PER_NODE != topology.link_nodes[0][0]
-        });
+        let drive_damper = setup
+            .drive_damping
+            .filter(|_| topology.drive_dof / DOFS_PER_NODE != topology.link_nodes[0][0]);
         let crank_a_rx = topology.link_nodes[0][0] * DOFS_PER_NODE + 3;
         let wing_mass_rows = |model: &AngleModel| -> Option<[Vec<f64>; 2]> {
             if !topology.wing_node.iter().any(|&w| w) {
@@ -521,44 +549,62 @@ impl FlexibleModel {
             }
             Some(rows)
         };
-        let reduced: Vec<ReducedModel> = (0..nm)
+        // Per angle three sparse products on all nodal DOFs (Vᵀ Tᵀ K T V = V_fullᵀ K_full V_full).
+        let reduced: Vec<(ReducedModel, DMatrix<f64>)> = (0..nm)
             .into_par_iter()
             .map(|j| {
                 let model = &models[j];
                 let sys = &model.system;
-                let kv = spmm(&k_total(j), &v);
-                let k_el = spmm(&sys.k, &v);
-                let mv = spmm(&sys.m, &v);
-                let kr = v.transpose() * &kv;
-                let mr = v.transpose() * &mv;
-                let mut cr = &mr * alpha + v.transpose() * &k_el * beta;
+                let kfv = spmm(&sys.k_full, &v_full);
+                let mfv = spmm(&sys.m_full, &v_full);
+                let vt = v_full.transpose();
+                let k_el = &vt * &kfv;
+                let mr = &vt * &mfv;
+                let mut kr = k_el.clone();
+                let mut rk: DVector<f64> = kfv.row(topology.drive_dof).transpose();
+                if let Some(g) = &per[j].k_sigma {
+                    let gv = spmm(&g.k_full, &v_full);
+                    kr += &vt * &gv;
+                    rk += gv.row(topology.drive_dof).transpose();
+                }
+                let mut cr = &mr * alpha + &k_el * beta;
                 if let Some(cd) = &model.damping.c_discrete {
                     cr += v.transpose() * spmm(cd, &v);
                 }
                 if let (Some(kl), true) = (&model.damping.k_loss, omega1 > 0.0) {
                     cr += v.transpose() * spmm(kl, &v) / omega1;
                 }
+                // C_full W V_full = W-rotated columns through the symmetric C_full:
+                // (C V)ᵀ (W V) projects Tᵀ C W u on the basis.
+                let cv = &mfv * alpha + &kfv * beta;
                 let wv = w_times(&motions[j]);
-                let mfw = spmm(&sys.m_full, &wv);
-                let kfw = spmm(&sys.k_full, &wv);
-                let cw = &mfw * alpha + &kfw * beta;
-                // Tᵀ C_full W T V projected on V: (T V)ᵀ C_full W (T V).
-                let kw = -(v_full.transpose() * &cw);
-                let f = v.transpose() * (&per[j].f_in + &per[j].f_other);
+                let wv = if setup.options.frame_damping {
+                    wv
+                } else {
+                    DMatrix::zeros(wv.nrows(), wv.ncols())
+                };
+                let kw = -(cv.transpose() * &wv);
                 let dof = topology.drive_dof;
-                let mfv = spmm(&sys.m_full, &v_full);
-                let kfv = spmm(&sys.k_full, &v_full);
-                let mut rk: DVector<f64> = kfv.row(dof).transpose();
-                if let Some(g) = &per[j].k_sigma {
-                    let gv = spmm(&g.k_full, &v_full);
-                    rk += gv.row(dof).transpose();
+                // Row `dof` of C_full W V_full: the column `dof` of the symmetric C_full against
+                // W V_full.
+                let mut cw_row = DVector::<f64>::zeros(r);
+                for (mat, coef) in [(&sys.m_full, alpha), (&sys.k_full, beta)] {
+                    if coef == 0.0 {
+                        continue;
+                    }
+                    if let Some(col) = mat.outer_view(dof) {
+                        for (i, &x) in col.iter() {
+                            cw_row += wv.row(i).transpose() * (coef * x);
+                        }
+                    }
                 }
+                let f = v.transpose() * (&per[j].f_in + &per[j].f_other);
                 let rm: DVector<f64> = mfv.row(dof).transpose();
                 let mut rc: DVector<f64> = &rm * alpha + kfv.row(dof).transpose() * beta;
                 if let Some(c) = drive_damper {
                     rc -= v_full.row(crank_a_rx).transpose() * c;
                 }
-                let rw: DVector<f64> = -cw.row(dof).transpose();
+                let rw: DVector<f64> = -cw_row;
                 let wing = match wing_mass_rows(model) {
                     Some(rows) => {
                         let mass: f64 = {
@@ -571,35 +617,32 @@ impl FlexibleModel {
                             e.iter().zip(&rows[0]).map(|(a, b)| a * b).sum()
                         };
                         rows.map(|row| {
-                            DVector::from_iterator(
-                                r,
-                                (0..r).map(|c| {
-                                    row.iter()
-                                        .zip(v_full.column(c).iter())
-                                        .map(|(a, b)| a * b)
-                                        .sum::<f64>()
-                                        / mass
-                                }),
-                            )
+                            let row = DVector::from_vec(row);
+                            (v_full.transpose() * row) / mass
                         })
                     }
                     None => [DVector::zeros(r), DVector::zeros(r)],
                 };
-                ReducedModel {
-                    k: kr,
-                    m: mr,
-                    c: cr,
-                    kw,
-                    f,
-                    rk,
-                    rm,
-                    rc,
-                    rw,
-                    f_drive: per[j].f_full[dof],
-                    wing,
-                }
+                (
+                    ReducedModel {
+                        k: kr,
+                        m: mr,
+                        c: cr,
+                        kw,
+                        f,
+                        rk,
+                        rm,
+                        rc,
+                        rw,
+                        f_drive: per[j].f_full[dof],
+                        wing,
+                    },
+                    k_el,
+                )
             })
             .collect();
+        let (reduced, k_elastic): (Vec<ReducedModel>, Vec<DMatrix<f64>>) =
+            reduced.into_iter().unzip();
         // Interpolation check half-way between the first two angles.
         let half = setup.start_angle + dir * 0.5 * std::f64::consts::TAU / nm as f64;
         let mid = model_at(setup.design, file, half)?;
@@ -610,8 +653,7 @@ impl FlexibleModel {
         let mut k_int = DMatrix::zeros(r, r);
         let mut m_int = DMatrix::zeros(r, r);
         for j in 0..nm {
-            let kj = v.transpose() * spmm(&models[j].system.k, &v);
-            k_int += kj * w[j];
+            k_int += &k_elastic[j] * w[j];
             m_int += &reduced[j].m * w[j];
         }
         let interpolation_error = ((&k_int - &k_direct).norm() / k_direct.norm())
@@ -685,6 +727,9 @@ pub struct PeriodicResponse {
     pub dt: f64,
     /// |ω₂|, rad/s.
     pub crank_speed: f64,
+    /// Largest |μ| of the period map's Floquet multipliers (NaN without shooting): above 1 the
+    /// periodic state is unstable (parametric resonance or negative damping).
+    pub floquet_radius: f64,
 }
 
 /// Integrates the reduced equations to the periodic steady state.
@@ -722,13 +767,25 @@ pub fn periodic_response(
             "the reduced equations of motion are singular at a step of the cycle",
         )
     };
+    // HHT-α (Hilber, Hughes & Taylor 1977): γ = ½ − α, β = (1 − α)²/4, α ∈ [−⅓, 0];
+    // α = 0 is the average-acceleration rule.
+    let al = options.hht_alpha;
+    let gamma = 0.5 - al;
+    let beta = 0.25 * (1.0 - al) * (1.0 - al);
     let lus: Vec<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>> = (0..ms)
         .into_par_iter()
-        .map(|k| (&models[k].0.m + &c_eff[k] * (0.5 * dt) + &k_eff[k] * (0.25 * dt * dt)).lu())
+        .map(|k| {
+            (&models[k].0.m
+                + (&c_eff[k] * (gamma * dt) + &k_eff[k] * (beta * dt * dt)) * (1.0 + al))
+                .lu()
+        })
         .collect();
-    let m_lu: Vec<_> = [0usize].iter().map(|&k| models[k].0.m.clone().lu()).collect();
+    let m_lu: Vec<_> = [0usize]
+        .iter()
+        .map(|&k| models[k].0.m.clone().lu())
+        .collect();
     let r = model.basis_size();
-    // One Newmark step from step index k to k+1 on matrix-valued states (columns).
+    // One step from step index k to k+1 on matrix-valued states (columns).
     let step = |k: usize,
                 q: &DMatrix<f64>,
                 v: &DMatrix<f64>,
@@ -736,17 +793,21 @@ pub fn periodic_response(
                 loaded: bool|
      -> Option<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
         let k1 = (k + 1) % ms;
-        let qs = q + v * dt + a * (0.25 * dt * dt);
-        let vs = v + a * (0.5 * dt);
-        let mut rhs = -(&c_eff[k1] * &vs) - &k_eff[k1] * &qs;
+        let qs = q + v * dt + a * ((0.5 - beta) * dt * dt);
+        let vs = v + a * ((1.0 - gamma) * dt);
+        let mut rhs = (-(&c_eff[k1] * &vs) - &k_eff[k1] * &qs) * (1.0 + al);
+        if al != 0.0 {
+            rhs += (&c_eff[k] * v + &k_eff[k] * q) * al;
+        }
         if loaded {
+            let f = &models[k1].0.f * (1.0 + al) - &models[k].0.f * al;
             for mut col in rhs.column_iter_mut() {
-                col += &models[k1].0.f;
+                col += &f;
             }
         }
         let a1 = lus[k1].solve(&rhs)?;
-        let q1 = qs + &a1 * (0.25 * dt * dt);
-        let v1 = vs + &a1 * (0.5 * dt);
+        let q1 = qs + &a1 * (beta * dt * dt);
+        let v1 = vs + &a1 * (gamma * dt);
         Some((q1, v1, a1))
     };
     let accel0 = |q: &DMatrix<f64>, v: &DMatrix<f64>, loaded: bool| -> Option<DMatrix<f64>> {
@@ -758,6 +819,7 @@ pub fn periodic_response(
         }
         m_lu[0].solve(&rhs)
     };
+    let mut floquet = f64::NAN;
     let (mut q, mut v) = match options.steady_state {
         SteadyState::Shooting => {
             // Homogeneous period map from 2r unit states, and the loaded response from rest.
@@ -783,22 +845,83 @@ pub fn periodic_response(
             let mut g = DVector::zeros(2 * r);
             g.rows_mut(0, r).copy_from(&qp.column(0));
             g.rows_mut(r, r).copy_from(&vp.column(0));
-            let lhs = DMatrix::identity(2 * r, 2 * r) - phi;
-            let x0 = lhs.lu().solve(&g).ok_or_else(|| {
+            floquet = phi
+                .complex_eigenvalues()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            // Scaled state y = D x, D = diag(√K̄ᵢᵢ, √M̄ᵢᵢ): stiff Ritz vectors have velocities
+            // far larger than their displacements, and unscaled I − Φ loses digits to that.
+            let k0 = &models[0].0.k;
+            let m0 = &models[0].0.m;
+            let dscale: Vec<f64> = (0..2 * r)
+                .map(|i| {
+                    let d = if i < r {
+                        k0[(i, i)]
+                    } else {
+                        m0[(i - r, i - r)]
+                    };
+                    if d > 0.0 {
+                        d.sqrt()
+                    } else {
+                        1.0
+                    }
+                })
+                .collect();
+            let mut lhs = DMatrix::identity(2 * r, 2 * r) - &phi;
+            for i in 0..2 * r {
+                for j in 0..2 * r {
+                    lhs[(i, j)] *= dscale[i] / dscale[j];
+                }
+            }
+            let lu = lhs.lu();
+            let no_periodic = || {
                 Error::invalid(
                     file,
                     "actuator",
                     "the cycle has no unique periodic response (an undamped resonance of the flapping harmonics)",
                 )
-            })?;
+            };
+            let solve_scaled = |rhs: &DVector<f64>| -> Option<DVector<f64>> {
+                let y = DVector::from_iterator(2 * r, (0..2 * r).map(|i| rhs[i] * dscale[i]));
+                let x = lu.solve(&y)?;
+                Some(DVector::from_iterator(
+                    2 * r,
+                    (0..2 * r).map(|i| x[i] / dscale[i]),
+                ))
+            };
+            let mut x0 = solve_scaled(&g).ok_or_else(no_periodic)?;
+            // Iterative refinement on the period map itself: x ← x + (I − Φ)⁻¹ (x(T) − x).
+            for _ in 0..2 {
+                let mut q = DMatrix::from_column_slice(r, 1, x0.rows(0, r).as_slice());
+                let mut v = DMatrix::from_column_slice(r, 1, x0.rows(r, r).as_slice());
+                let mut a = accel0(&q, &v, true).ok_or_else(singular)?;
+                for k in 0..ms {
+                    let (q1, v1, a1) = step(k, &q, &v, &a, true).ok_or_else(singular)?;
+                    (q, v, a) = (q1, v1, a1);
+                }
+                let mut res = DVector::zeros(2 * r);
+                res.rows_mut(0, r).copy_from(&(q.column(0) - x0.rows(0, r)));
+                res.rows_mut(r, r).copy_from(&(v.column(0) - x0.rows(r, r)));
+                x0 += solve_scaled(&res).ok_or_else(no_periodic)?;
+            }
             (
                 DMatrix::from_column_slice(r, 1, x0.rows(0, r).as_slice()),
                 DMatrix::from_column_slice(r, 1, x0.rows(r, r).as_slice()),
             )
         }
         SteadyState::Transient => {
-            let q0 = models[0].0.k.clone().lu().solve(&models[0].0.f).ok_or_else(singular)?;
-            (DMatrix::from_column_slice(r, 1, q0.as_slice()), DMatrix::zeros(r, 1))
+            let q0 = models[0]
+                .0
+                .k
+                .clone()
+                .lu()
+                .solve(&models[0].0.f)
+                .ok_or_else(singular)?;
+            (
+                DMatrix::from_column_slice(r, 1, q0.as_slice()),
+                DMatrix::zeros(r, 1),
+            )
         }
     };
     let mut a = accel0(&q, &v, true).ok_or_else(singular)?;
@@ -837,5 +960,6 @@ pub fn periodic_response(
         periodicity_error,
         dt,
         crank_speed: w,
+        floquet_radius: floquet,
     })
 }

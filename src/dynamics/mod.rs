@@ -169,6 +169,9 @@ pub struct CycleAnalysis {
     pub positions: Vec<Vec<[f64; 3]>>,
     /// Elastic displacement on all nodal DOFs at each step.
     pub displacements: Vec<Vec<f64>>,
+    /// Wall time of the model building (assembly, basis, reduction), of the time integration
+    /// and of the post-processing, s.
+    pub timings: [f64; 3],
 }
 
 fn check_options(file: &str, o: &CycleOptions) -> Result<(), Error> {
@@ -235,7 +238,9 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
         drive_damping: act.drive.damping,
         options: options.flexible,
     };
+    let clock = std::time::Instant::now();
     let fm = FlexibleModel::build(&setup)?;
+    let build_s = clock.elapsed().as_secs_f64();
     warnings.extend(fm.warnings.iter().cloned());
     let m0 = &fm.models[0];
     let bodies = Bodies::of(&m0.mesh, &m0.system.m_full, &fm.topology, &fm.motions[0]);
@@ -254,6 +259,7 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
         &options.flexible,
         file,
     )?;
+    let integrate_s = clock.elapsed().as_secs_f64() - build_s;
     let ms = options.steps_per_period;
     let dt = resp.dt;
     let w = w2.abs();
@@ -295,7 +301,9 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
             if mag > max_def.0 {
                 max_def = (mag, i, k);
             }
-            let e = by_part.entry(display_part(&topo.node_part[i])).or_insert(0.0);
+            let e = by_part
+                .entry(display_part(&topo.node_part[i]))
+                .or_insert(0.0);
             *e = e.max(mag);
             let _ = p;
         }
@@ -391,16 +399,31 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
     let mut dissipated = 0.0;
     let mut gross = 0.0;
     let chi = if options.flexible.coriolis { 1.0 } else { 0.0 };
-    for k in 0..ms {
-        let s = &resp.steps[k];
+    // Newmark's own discrete balance over each step (Δq = Δt (q̇ₙ + q̇ₙ₊₁)/2 against the
+    // step-averaged forces), the parametric work from the interpolated derivatives of K and M.
+    let damping_force = |k: usize| {
         let (mk, dk) = &resp.models[k];
-        let p_load = s.v.dot(&mk.f);
-        work_loads += p_load * dt;
-        gross += p_load.abs() * dt;
-        work_param += (0.5 * s.q.dot(&(&dk.k * &s.q)) * w
-            + (0.5 - chi) * s.v.dot(&(&dk.m * &s.v)) * w)
-            * dt;
-        dissipated += s.v.dot(&(&mk.c * &s.v + &mk.kw * &s.q)) * dt;
+        let s = &resp.steps[k];
+        let mut d = &mk.c * &s.v + &mk.kw * &s.q;
+        if options.flexible.coriolis {
+            d += &dk.m * &s.v * w;
+        }
+        d
+    };
+    for k in 0..ms {
+        let k1 = (k + 1) % ms;
+        let (s0, s1) = (&resp.steps[k], &resp.steps[k1]);
+        let (m0, d0) = &resp.models[k];
+        let (m1, d1) = &resp.models[k1];
+        let dq = (&s0.v + &s1.v) * (0.5 * dt);
+        let p_load = dq.dot(&((&m0.f + &m1.f) * 0.5));
+        work_loads += p_load;
+        gross += p_load.abs();
+        let param = |s: &flexible::ResponseStep, d: &flexible::ReducedModel| {
+            0.5 * s.q.dot(&(&d.k * &s.q)) * w + (0.5 - chi) * s.v.dot(&(&d.m * &s.v)) * w
+        };
+        work_param += 0.5 * (param(s0, d0) + param(s1, d1)) * dt;
+        dissipated += dq.dot(&((damping_force(k) + damping_force(k1)) * 0.5));
     }
     let rigid_work: f64 = rig.iter().map(|s| s.drive_torque * w2 * dt).sum();
     let aero_work: f64 = rig.iter().map(|s| s.aerodynamic_power * dt).sum();
@@ -446,7 +469,12 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
     let at = positions[kmax][node];
     let link_names = [part::CRANK, part::COUPLER, part::ROCKER];
     let flexible_series = FlexibleSeries {
-        motion: series(flex_angle, flex_rate, flex_torque, if has_wing { flex_com } else { Vec::new() }),
+        motion: series(
+            flex_angle,
+            flex_rate,
+            flex_torque,
+            if has_wing { flex_com } else { Vec::new() },
+        ),
         max_deformation_m: def,
         max_deformation_at: at,
         max_deformation_part: display_part(&topo.node_part[node]),
@@ -467,6 +495,12 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
             .collect(),
         max_stress_pa: max_stress,
     };
+    if resp.floquet_radius > 1.0 {
+        warnings.push(format!(
+            "the periodic response is unstable: a Floquet multiplier of the period map has |μ| = {:.6} > 1",
+            resp.floquet_radius
+        ));
+    }
     if resp.periodicity_error > 1e-4 {
         warnings.push(format!(
             "the response has not settled to a periodic state: periodicity error {:.1e} after {} periods",
@@ -510,6 +544,11 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
         mesh: mesh0.clone(),
         positions,
         displacements,
+        timings: [
+            build_s,
+            integrate_s,
+            clock.elapsed().as_secs_f64() - build_s - integrate_s,
+        ],
     })
 }
 

@@ -188,17 +188,28 @@ impl Topology {
         }
         let ground = LinkMotion::ground([0.0, 0.0]);
         let node_local = (0..n)
-            .map(|i| node_link[i].motion(motion, &ground).local(plane(&mesh.nodes[i])))
+            .map(|i| {
+                node_link[i]
+                    .motion(motion, &ground)
+                    .local(plane(&mesh.nodes[i]))
+            })
             .collect();
         let wing_node = node_part
             .iter()
-            .map(|p| matches!(p.as_str(), part::WING_SPAR | part::BATTENS | part::WING_MEMBRANE))
+            .map(|p| {
+                matches!(
+                    p.as_str(),
+                    part::WING_SPAR | part::BATTENS | part::WING_MEMBRANE
+                )
+            })
             .collect();
         let pts = &model.points;
         let node = |p: usize| mesh.point_nodes[p].expect("actuator point has a node");
-        let drive = match d.supports.iter().any(|s| {
-            s.at == crate::design::NodeSelector::Point(pts.crank_a)
-        }) {
+        let drive = match d
+            .supports
+            .iter()
+            .any(|s| s.at == crate::design::NodeSelector::Point(pts.crank_a))
+        {
             true => node(pts.crank_a),
             false => node(pts.ground_a),
         };

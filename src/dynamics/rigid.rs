@@ -108,11 +108,10 @@ impl Bodies {
         motion: &LinkageMotion,
     ) -> Self {
         let on = |l: LinkId| -> Vec<bool> { topology.node_link.iter().map(|&x| x == l).collect() };
-        let wing = topology
-            .wing_node
-            .iter()
-            .any(|&w| w)
-            .then(|| BodyProperties::of_nodes(mesh, m_full, &topology.wing_node, &motion.rocker));
+        let wing =
+            topology.wing_node.iter().any(|&w| w).then(|| {
+                BodyProperties::of_nodes(mesh, m_full, &topology.wing_node, &motion.rocker)
+            });
         Self {
             crank: BodyProperties::of_nodes(mesh, m_full, &on(LinkId::Crank), &motion.crank),
             coupler: BodyProperties::of_nodes(mesh, m_full, &on(LinkId::Coupler), &motion.coupler),
@@ -278,13 +277,18 @@ mod tests {
         };
         let w2 = TAU * 4.5;
         let energy = |t: f64| {
-            let m = fb.link_motions(0.3 + w2 * t, w2, 0.0, Circuit::Open).unwrap();
+            let m = fb
+                .link_motions(0.3 + w2 * t, w2, 0.0, Circuit::Open)
+                .unwrap();
             let s = model.state(m);
             s.kinetic_energy + s.potential_energy
         };
         for k in 0..72 {
             let t = k as f64 / 72.0 / 4.5;
-            let s = model.state(fb.link_motions(0.3 + w2 * t, w2, 0.0, Circuit::Open).unwrap());
+            let s = model.state(
+                fb.link_motions(0.3 + w2 * t, w2, 0.0, Circuit::Open)
+                    .unwrap(),
+            );
             let h = 1e-5 / 4.5;
             let de = (-energy(t + 2.0 * h) + 8.0 * energy(t + h) - 8.0 * energy(t - h)
                 + energy(t - 2.0 * h))

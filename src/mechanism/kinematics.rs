@@ -163,8 +163,8 @@ mod tests {
             for i in 0..2 {
                 assert!((c_coupler[i] - c_rocker[i]).abs() < 1e-12);
                 let v = m.coupler.velocity_at(c_coupler)[i] - m.rocker.velocity_at(c_rocker)[i];
-                let a = m.coupler.acceleration_at(c_coupler)[i]
-                    - m.rocker.acceleration_at(c_rocker)[i];
+                let a =
+                    m.coupler.acceleration_at(c_coupler)[i] - m.rocker.acceleration_at(c_rocker)[i];
                 assert!(v.abs() < 1e-9, "velocity mismatch {v}");
                 assert!(a.abs() < 1e-6, "acceleration mismatch {a}");
             }

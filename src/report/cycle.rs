@@ -76,7 +76,11 @@ pub fn cycle_charts(r: &CycleResult) -> Vec<(&'static str, LineChart)> {
             y_label: "output angular velocity [°/s]".into(),
             series: vec![
                 series("rigid", &x, &r.rigid.output_angular_velocity_deg_s),
-                series("flexible", &x, &r.flexible.motion.output_angular_velocity_deg_s),
+                series(
+                    "flexible",
+                    &x,
+                    &r.flexible.motion.output_angular_velocity_deg_s,
+                ),
             ],
             ..Default::default()
         },
@@ -200,8 +204,10 @@ pub fn cycle_summary(r: &CycleResult) -> String {
         rg.rms_drive_torque_nm, fl.rms_drive_torque_nm
     );
     for (axis, name) in [(0, "y"), (1, "z")] {
-        if let (Some(a), Some(b)) = (com_extent(&rg.wing_com, axis), com_extent(&fl.wing_com, axis))
-        {
+        if let (Some(a), Some(b)) = (
+            com_extent(&rg.wing_com, axis),
+            com_extent(&fl.wing_com, axis),
+        ) {
             let _ = writeln!(
                 s,
                 "| wing CoM {name} range [mm] | {:.2} … {:.2} | {:.2} … {:.2} |",

@@ -406,7 +406,12 @@ pub struct Frame<'a> {
 /// at each frame's positions (the rigid motion, which ParaView animates as the geometry moves)
 /// with point arrays `displacement` (the elastic part, m — *Warp By Vector* magnifies it),
 /// `rotation` and `displacement_magnitude`.
-pub fn write_time_series_vtu(dir: &Path, stem: &str, mesh: &Mesh, frames: &[Frame<'_>]) -> Result<(), Error> {
+pub fn write_time_series_vtu(
+    dir: &Path,
+    stem: &str,
+    mesh: &Mesh,
+    frames: &[Frame<'_>],
+) -> Result<(), Error> {
     let fail = |message: String| Error::Write {
         path: dir.join(format!("{stem}.pvd")).display().to_string(),
         source: std::io::Error::new(std::io::ErrorKind::InvalidData, message),
@@ -432,7 +437,9 @@ pub fn write_time_series_vtu(dir: &Path, stem: &str, mesh: &Mesh, frames: &[Fram
         let mut s = String::new();
         header(&mut s);
         piece_open(&mut s, &moved);
-        s.push_str("      <PointData Vectors=\"displacement\" Scalars=\"displacement_magnitude\">\n");
+        s.push_str(
+            "      <PointData Vectors=\"displacement\" Scalars=\"displacement_magnitude\">\n",
+        );
         float_array(&mut s, "displacement", 3, nodal(f.displacement, 0), 8);
         float_array(&mut s, "rotation", 3, nodal(f.displacement, 3), 8);
         let magnitude = f
