@@ -137,6 +137,8 @@ pub struct CycleMethod {
     pub basis_vectors: usize,
     pub steady_state: &'static str,
     pub integrator: &'static str,
+    /// HHT-α parameter of the integrator.
+    pub hht_alpha: f64,
     pub interpolation_error: f64,
     pub first_frequency_hz: f64,
     pub coriolis_coupling: bool,
@@ -531,7 +533,8 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
                 flexible::SteadyState::Shooting => "shooting",
                 flexible::SteadyState::Transient => "transient",
             },
-            integrator: "newmark-average-acceleration",
+            integrator: "hht-alpha",
+            hht_alpha: options.flexible.hht_alpha,
             interpolation_error: fm.interpolation_error,
             first_frequency_hz: fm.first_frequency_hz,
             coriolis_coupling: options.flexible.coriolis,
