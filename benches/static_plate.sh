@@ -6,8 +6,9 @@
 #   ccx:       OMP_NUM_THREADS=T ccx -i plate   (deck: flapmodal export --inp --step static)
 # Wall time and peak memory (maximum resident set) of each whole run (input, mesh, assembly,
 # solve, stress recovery, report files) come from GNU time (/usr/bin/time -v; Debian package
-# `time`). Prints DOF, flapmodal s and MB, ccx s and MB, the time ratio flapmodal / ccx and the
-# largest deflection of each (ccx expands S4 into one layer of C3D8I bricks, so the two differ by
+# `time`). Prints DOF, flapmodal s and MB, ccx s and MB, the time ratio flapmodal / ccx, the CPU
+# seconds (user + system) of each and their ratio (steadier than wall time on a shared machine),
+# the memory ratio and the largest deflection of each (ccx expands S4 into one layer of C3D8I bricks, so the two differ by
 # the elements' discretisation error, a fraction of a percent at these meshes).
 #
 # DOF = 6 (N+1)² − 6 (N+1): N = 57, 99, 158 give about 20k, 60k and 150k DOF.
@@ -26,14 +27,16 @@ while [ $# -gt 0 ]; do
         *) echo "unknown option $1" >&2; exit 2 ;;
     esac
 done
+echo "load average at the end: $(uptime | sed 's/.*load average: //')"
 for tool in /usr/bin/time ccx python3; do
     command -v "$tool" >/dev/null || { echo "missing $tool (apt-get install -y time calculix-ccx python3)" >&2; exit 2; }
 done
+echo "load average at the end: $(uptime | sed 's/.*load average: //')"
 cargo build --release --manifest-path "$root/Cargo.toml"
 bin="$target/release/flapmodal"
 work="$target/static-bench"
 mkdir -p "$work"
-printf "%8s %12s %12s %10s %10s %8s %14s %14s\n" DOF flapmodal_s flapmodal_MB ccx_s ccx_MB ratio flapmodal_max_m ccx_max_m
+printf "%8s %12s %12s %10s %10s %8s %10s %8s %8s %9s %14s %14s\n" DOF flapmodal_s flapmodal_MB ccx_s ccx_MB ratio fm_cpu_s ccx_cpu_s cpu_ratio mem_ratio flapmodal_max_m ccx_max_m
 for n in $sizes; do
     dir="$work/n$n"
     mkdir -p "$dir"
@@ -60,9 +63,10 @@ def timing(path):
     parts = [float(p) for p in wall.split(":")]
     seconds = sum(p * 60 ** (len(parts) - 1 - i) for i, p in enumerate(parts))
     rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", text).group(1)) / 1024
-    return seconds, rss
-fs, fm = timing(f"{d}/flapmodal.time")
-cs, cm = timing(f"{d}/ccx.time")
+    cpu = sum(float(re.search(rf"{k} time \(seconds\): (\S+)", text).group(1)) for k in ("User", "System"))
+    return seconds, rss, cpu
+fs, fm, fc = timing(f"{d}/flapmodal.time")
+cs, cm, cc = timing(f"{d}/ccx.time")
 r = json.load(open(f"{d}/flapmodal.json"))
 ccx_max, inside = 0.0, False
 for line in open(f"{d}/plate.dat"):
@@ -76,6 +80,7 @@ for line in open(f"{d}/plate.dat"):
         except ValueError:
             continue
         ccx_max = max(ccx_max, sum(float(v) ** 2 for v in f[1:]) ** 0.5)
-print(f"{r['dofs']:8d} {fs:12.3f} {fm:12.1f} {cs:10.3f} {cm:10.1f} {fs / cs:8.3f} {r['max_displacement']:14.6e} {ccx_max:14.6e}")
+print(f"{r['dofs']:8d} {fs:12.3f} {fm:12.1f} {cs:10.3f} {cm:10.1f} {fs / cs:8.3f} {fc:10.3f} {cc:8.3f} {fc / cc:8.3f} {fm / cm:9.3f} {r['max_displacement']:14.6e} {ccx_max:14.6e}")
 PY
 done
+echo "load average at the end: $(uptime | sed 's/.*load average: //')"

@@ -38,6 +38,7 @@ pub mod dynamics;
 pub mod element;
 pub mod error;
 pub mod export;
+pub mod harmonic;
 pub mod material;
 pub mod mechanism;
 pub mod memory;

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
 use clap::{Parser, Subcommand};
 
 use flapmodal::commands::{
-    self, analyze, buckle, compare, cycle, export, optimize, schema, statics, sweep,
+    self, analyze, buckle, compare, cycle, export, frf, optimize, schema, statics, sweep,
 };
 use flapmodal::Error;
 
@@ -99,6 +99,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Harmonic response (frequency response functions) under the design's `harmonic` section,
+    /// by modal superposition or the direct solve; writes DIR/frf-<name>/.
+    Frf {
+        #[command(flatten)]
+        options: frf::FrfCommandOptions,
+        /// Print JSON to stdout instead of the report text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the JSON Schema of the design format (or, with --requirements, of the actuator
     /// requirements format).
     Schema(schema::SchemaOptions),
@@ -183,6 +192,11 @@ fn run(command: Command) -> Result<(), Error> {
             let run = cycle::cycle(&options)?;
             warn_all(run.warnings());
             print(&if json { run.json() } else { run.table() });
+        }
+        Command::Frf { options, json } => {
+            let run = frf::frf(&options)?;
+            warn_all(run.warnings());
+            print(&if json { run.json() } else { run.text() });
         }
         Command::Schema(options) => print(&schema::schema(&options)),
     }

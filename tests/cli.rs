@@ -291,6 +291,7 @@ fn schema_prints_a_json_schema() {
         "shells",
         "supports",
         "damping",
+        "harmonic",
     ] {
         assert!(properties.contains_key(key), "schema lacks {key}");
     }

@@ -142,7 +142,11 @@ fn a_named_compliant_joint_makes_its_swing_a_mechanism_mode() {
         .all(|m| m.kind == ModeKind::Elastic));
     let csv = modes_csv(&b.result);
     let header = csv.lines().next().unwrap();
-    assert!(header.ends_with(",strain_energy_fraction:beams,strain_energy_fraction:hinge spring"));
+    // Strain energy columns, then the kinetic energy columns of the parts with mass.
+    assert!(
+        header.contains(",strain_energy_fraction:beams,strain_energy_fraction:hinge spring,kinetic_energy_fraction:"),
+        "{header}"
+    );
 }
 
 #[test]

@@ -16,7 +16,7 @@ use serde_json::{json, Map, Value};
 pub const FILE: &str = "fuzz-input.json";
 
 /// Designs shipped in `cases/` (the seeds of the structure-aware target).
-pub const SHIPPED_DESIGNS: [&str; 7] = [
+pub const SHIPPED_DESIGNS: [&str; 8] = [
     include_str!("../../cases/cantilever-beam.json"),
     include_str!("../../cases/free-free-beam.json"),
     include_str!("../../cases/frame-joint.json"),
@@ -24,6 +24,7 @@ pub const SHIPPED_DESIGNS: [&str; 7] = [
     include_str!("../../cases/cantilever-plate.json"),
     include_str!("../../cases/baseline.json"),
     include_str!("../../cases/optimized.json"),
+    include_str!("../../cases/baseline-adams.json"),
 ];
 
 /// The shipped requirements file.
@@ -111,6 +112,12 @@ pub fn check_result(r: &ModalResult) {
         assert!(
             numbers.iter().all(|x| x.is_finite()),
             "mode {}: non-finite value in {numbers:?}",
+            m.mode
+        );
+        let kinetic: f64 = m.kinetic_energy_fraction.values().sum();
+        assert!(
+            m.kinetic_energy_fraction.is_empty() || (kinetic - 1.0).abs() < 1e-9,
+            "mode {}: kinetic energy shares sum to {kinetic}",
             m.mode
         );
         if let Some(z) = m.damping_ratio {
@@ -345,12 +352,17 @@ pub struct SmallModel {
     /// Dashpots (like springs), a loss factor on the first material, a joint damper.
     dampers: Vec<(u8, u8, bool, u8, u8, bool)>,
     loss_factor: Option<(u8, u8)>,
+    /// Component modal damping: (body part, constant ratio or bands, band edge).
+    component_modes: Option<(u8, u8, u8)>,
     modes: u8,
     /// One number of the design replaced by an arbitrary finite value.
     wild: Option<(u16, u64)>,
     pub solver: u8,
     /// Loads: (kind, a, b, magnitude) → gravity, point load, line load (beam or line), pressure.
     loads: Vec<(u8, u8, u8, u8)>,
+    /// Harmonic section: (excitation kind, point a, point b, range, grid) → force/moment at a
+    /// point, base acceleration, base rotation, or none/several (refused); responses at a, b.
+    harmonic: Option<(u8, u8, u8, u8, u8)>,
 }
 
 const MATERIALS: &[(f64, f64, f64)] = &[
@@ -556,6 +568,26 @@ impl SmallModel {
             loads["pressures"] = json!(pressures);
             design["loads"] = loads;
         }
+        if let Some((kind, a, b, range, grid)) = self.harmonic {
+            const RANGES: &[(f64, f64)] = &[(1.0, 200.0), (0.1, 1e4), (50.0, 50.0), (0.0, 10.0), (1.0, 1e7)];
+            let (from, to) = pick(RANGES, range);
+            let dir = pick(AXES, a ^ b);
+            let excitation = match kind % 6 {
+                0 => json!({"point": index(a, np), "force": dir}),
+                1 => json!({"point": index(a, np), "moment": dir}),
+                2 => json!({"base_acceleration": dir}),
+                3 => json!({"base_rotation": {"point": index(b, np), "axis": dir, "amplitude_rad_s2": 1.0}}),
+                4 => json!({}),
+                _ => json!({"point": index(a, np), "force": dir, "base_acceleration": dir}),
+            };
+            let dofs = ["ux", "uy", "uz", "rx", "ry", "rz"];
+            design["harmonic"] = json!({
+                "from_hz": from, "to_hz": to, "points": pick(&[2usize, 3, 40, 1, 0], grid),
+                "excitation": excitation,
+                "responses": [{"point": index(a, np), "dof": dofs[usize::from(b) % 6]},
+                              {"point": index(b, np), "dof": dofs[usize::from(a) % 6]}]
+            });
+        }
         if let Some((ratios, a, b)) = self.damping {
             design["damping"] = if ratios {
                 json!({"ratios": [{"frequency_hz": pick(&[1.0, 10.0, 100.0], a), "ratio": 0.02},
@@ -590,6 +622,23 @@ impl SmallModel {
             if let Some(j) = design["joints"].get_mut(0) {
                 j["revolute"]["damping"] = json!(pick(&[1e-4, 1.0, 1e2], joint));
             }
+        }
+        if let Some((part, kind, edge)) = self.component_modes {
+            let part = pick(&["beams", "shells", "springs"], part);
+            let entry = if kind % 2 == 0 {
+                json!({"part": part, "ratio": pick(&[0.0, 0.01, 1.0, 10.0], kind / 2)})
+            } else {
+                // The ADAMS default bands, the edges varied (at times not ascending: refused).
+                let low = pick(&[100.0, 1.0, 1e4, 0.5], edge);
+                let high = pick(&[1000.0, 50.0, 1e6, 100.0], edge / 4);
+                json!({"parts": [part], "bands": [{"below_hz": low, "ratio": 0.01},
+                                                  {"below_hz": high, "ratio": 0.1},
+                                                  {"ratio": 1.0}]})
+            };
+            if !design["damping"].is_object() {
+                design["damping"] = json!({});
+            }
+            design["damping"]["component_modes"] = json!([entry]);
         }
         if let Some((which, bits)) = self.wild {
             let mut numbers = Vec::new();

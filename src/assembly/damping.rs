@@ -10,6 +10,9 @@
 //!   ([`crate::design::damping::loss_factor_of`]): the complex stiffness is `K + i K_η`
 //!   (structural damping, Nastran `GE`, ANSYS `MP,DMPR`).
 //!
+//! - Component modal damping of flexible bodies, `C_p = M_p Φ_p diag(2ζᵢωᵢ) Φ_pᵀ M_p` on the
+//!   reduced DOFs each body touches ([`super::component_modes`]).
+//!
 //! Rayleigh damping `αM + βK` needs no assembly of its own (see [`crate::modal::complex`]).
 
 use nalgebra::Vector3;
@@ -44,6 +47,10 @@ pub struct DampingMatrices {
     pub c_discrete: Option<CsMat<f64>>,
     /// `Tᵀ (Σₚ ηₚ Kₚ) T`, CSC (`None` without loss factors).
     pub k_loss: Option<CsMat<f64>>,
+    /// `Σ C_p` of the damped bodies of `damping.component_modes`, CSC (`None` without them).
+    pub c_component: Option<CsMat<f64>>,
+    /// Each body's own modes and ratios.
+    pub components: Vec<super::component_modes::ComponentDamping>,
 }
 
 /// Assembles the discrete dampers and the hysteretic stiffness of a meshed design.
@@ -184,9 +191,13 @@ pub fn assemble_damping(
         lossy = true;
     }
     let k_loss = lossy.then(|| congruence(&tri.to_csc(), &system.reduction.t));
+    let (c_component, components) =
+        super::component_modes::component_damping(design, mesh, system, file)?;
     Ok(DampingMatrices {
         dampers,
         c_discrete,
         k_loss,
+        c_component,
+        components,
     })
 }

@@ -3,9 +3,13 @@
 //! Element matrices are formed in parallel (rayon) and scattered in element order into a
 //! node-block sparsity pattern ([`scatter`]), so the assembled matrices do not depend on the
 //! thread count. Both triangles are stored, exact zeros dropped. Point masses add
-//! translational mass and optional rotary inertia; springs add `k n nᵀ` blocks on translations or rotations. Supports, joints and rigid links are then
-//! eliminated exactly ([`constraints`]) to give the reduced `Tᵀ K T`, `Tᵀ M T`.
+//! translational mass and optional rotary inertia; springs add `k n nᵀ` blocks on translations
+//! or rotations. Supports, joints and rigid links are then eliminated exactly ([`constraints`])
+//! to give the reduced `Tᵀ K T`, `Tᵀ M T`. A static analysis without gravity needs no mass
+//! matrix: [`assemble_stiffness`] forms K alone and sums the total mass from the element
+//! masses.
 
+pub mod component_modes;
 pub mod constraints;
 pub mod damping;
 pub mod geometric;
@@ -71,14 +75,17 @@ impl SectionSpec {
 const ELEMENT_BATCH: usize = 4096;
 
 /// Forms the stiffness and mass of elements `0..count` (`form`) in parallel batches and adds
-/// them to `kb` and `mb` on the element's nodes (`nodes`), in element order.
+/// them to `kb` and `mb` on the element's nodes (`nodes`), in element order. Without `mb` the
+/// element masses are not scattered: their translational mass `eₓᵀ Mₑ eₓ` is summed instead
+/// (in element order) and returned (0 with `mb`).
 fn scatter_elements<'m, const N: usize>(
     kb: &mut NodeBlockMatrix,
-    mb: &mut NodeBlockMatrix,
+    mut mb: Option<&mut NodeBlockMatrix>,
     count: usize,
     nodes: impl Fn(usize) -> &'m [usize] + Sync,
     form: impl Fn(usize) -> Result<(SMatrix<f64, N, N>, SMatrix<f64, N, N>), Error> + Sync,
-) -> Result<(), Error> {
+) -> Result<f64, Error> {
+    let mut translational_mass = 0.0;
     for first in (0..count).step_by(ELEMENT_BATCH) {
         let batch = first..(first + ELEMENT_BATCH).min(count);
         let mats: Vec<_> = batch
@@ -86,25 +93,79 @@ fn scatter_elements<'m, const N: usize>(
             .into_par_iter()
             .map(&form)
             .collect::<Result<_, Error>>()?;
-        // K and M are scattered side by side, each in element order.
-        rayon::join(
-            || {
-                for (i, (k, _)) in batch.clone().zip(&mats) {
-                    kb.add_element(nodes(i), k.as_slice());
+        let scatter_k = |kb: &mut NodeBlockMatrix| {
+            for (i, (k, _)) in batch.clone().zip(&mats) {
+                kb.add_element(nodes(i), k.as_slice());
+            }
+        };
+        match mb.as_deref_mut() {
+            // K and M are scattered side by side, each in element order.
+            Some(mb) => {
+                rayon::join(
+                    || scatter_k(kb),
+                    || {
+                        for (i, (_, m)) in batch.clone().zip(&mats) {
+                            mb.add_element(nodes(i), m.as_slice());
+                        }
+                    },
+                );
+            }
+            None => {
+                scatter_k(kb);
+                for (_, m) in &mats {
+                    translational_mass += x_translational_mass(m);
                 }
-            },
-            || {
-                for (i, (_, m)) in batch.clone().zip(&mats) {
-                    mb.add_element(nodes(i), m.as_slice());
-                }
-            },
-        );
+            }
+        }
     }
-    Ok(())
+    Ok(translational_mass)
+}
+
+/// `eₓᵀ Mₑ eₓ` of an element mass matrix on 6-DOF nodes: the sum of its x–x entries.
+fn x_translational_mass<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
+    let mut sum = 0.0;
+    for b in (0..N).step_by(DOFS_PER_NODE) {
+        for a in (0..N).step_by(DOFS_PER_NODE) {
+            sum += m[(a, b)];
+        }
+    }
+    sum
 }
 
 /// Assembles and constrains a meshed design.
 pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Error> {
+    let (system, _) = assemble_matrices(design, mesh, file, true)?;
+    check_null_dofs(&system, mesh, design, file)?;
+    Ok(system)
+}
+
+/// The stiffness alone, for a static analysis without gravity: K and `Tᵀ K T` as in
+/// [`assemble`], the mass matrices left empty (no entries, the right shapes), and the total
+/// translational mass `eₓᵀ M eₓ` (kg) summed from the element masses and point masses instead.
+/// `None` when some reduced DOF has no stiffness: whether a mass holds it, and so which error
+/// applies, takes the assembled mass ([`assemble`]).
+pub fn assemble_stiffness(
+    design: &Design,
+    mesh: &Mesh,
+    file: &str,
+) -> Result<Option<(System, f64)>, Error> {
+    let (system, mass) = assemble_matrices(design, mesh, file, false)?;
+    let kd = diagonal(&system.k);
+    let kmax = kd.iter().cloned().fold(0.0, f64::max);
+    if kd.iter().any(|&kq| kq <= 1e-14 * kmax) {
+        return Ok(None);
+    }
+    Ok(Some((system, mass)))
+}
+
+/// [`assemble`] without its null-DOF check; without `with_mass`, [`assemble_stiffness`]'s
+/// empty mass matrices and the summed translational mass (0 with the mass).
+fn assemble_matrices(
+    design: &Design,
+    mesh: &Mesh,
+    file: &str,
+    with_mass: bool,
+) -> Result<(System, f64), Error> {
     let n = mesh.node_count() * DOFS_PER_NODE;
     let spring_nodes: Vec<Vec<usize>> = design
         .springs
@@ -124,7 +185,7 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             .map(|b| b.nodes.as_slice())
             .chain(mesh.shells.iter().map(|s| s.nodes.as_slice()))
             .chain(spring_nodes.iter().map(|v| v.as_slice())),
-        4,
+        if with_mass { 4 } else { 2 },
     )
     .map_err(|(needed, available)| {
         Error::invalid(
@@ -138,11 +199,11 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             ),
         )
     })?;
-    let mut mb = kb.zeros_like();
+    let mut mb = with_mass.then(|| kb.zeros_like());
 
-    scatter_elements(
+    let mut translational_mass = scatter_elements(
         &mut kb,
-        &mut mb,
+        mb.as_mut(),
         mesh.beams.len(),
         |i| &mesh.beams[i].nodes,
         |i| {
@@ -151,9 +212,9 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             })
         },
     )?;
-    scatter_elements(
+    translational_mass += scatter_elements(
         &mut kb,
-        &mut mb,
+        mb.as_mut(),
         mesh.shells.len(),
         |i| &mesh.shells[i].nodes,
         |i| {
@@ -165,6 +226,10 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
 
     for pm in &design.point_masses {
         let node = mesh.point_nodes[pm.point].expect("used point");
+        let Some(mb) = mb.as_mut() else {
+            translational_mass += pm.mass;
+            continue;
+        };
         for c in 0..3 {
             let d = node * DOFS_PER_NODE + c;
             mb.add(d, d, pm.mass);
@@ -196,7 +261,10 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             }
         }
     }
-    let (k_full, m_full) = rayon::join(|| kb.into_csc(), || mb.into_csc());
+    let (k_full, m_full) = match mb {
+        Some(mb) => rayon::join(|| kb.into_csc(), || mb.into_csc()),
+        None => (kb.into_csc(), empty_csc(n)),
+    };
 
     let equations = constraint_equations(design, mesh, file)?;
     let reduction = constraints::eliminate(n, &equations);
@@ -207,8 +275,17 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
             "every degree of freedom is fixed: there is nothing left to vibrate",
         ));
     }
-    let k = congruence(&k_full, &reduction.t);
-    let m = congruence(&m_full, &reduction.t);
+    let (k, m) = if with_mass {
+        rayon::join(
+            || congruence(&k_full, &reduction.t),
+            || congruence(&m_full, &reduction.t),
+        )
+    } else {
+        (
+            congruence(&k_full, &reduction.t),
+            empty_csc(reduction.reduced_dofs()),
+        )
+    };
     let system = System {
         k_full,
         m_full,
@@ -216,8 +293,12 @@ pub fn assemble(design: &Design, mesh: &Mesh, file: &str) -> Result<System, Erro
         k,
         m,
     };
-    check_null_dofs(&system, mesh, design, file)?;
-    Ok(system)
+    Ok((system, if with_mass { 0.0 } else { translational_mass }))
+}
+
+/// An `n × n` CSC matrix without entries.
+fn empty_csc(n: usize) -> CsMat<f64> {
+    CsMat::new_csc((n, n), vec![0; n + 1], Vec::new(), Vec::new())
 }
 
 /// Runs `f` on the element of mesh beam `index`; element errors name the design's beam line.
@@ -344,9 +425,11 @@ fn check_null_dofs(system: &System, mesh: &Mesh, design: &Design, file: &str) ->
 /// Diagonal of a square sprs matrix.
 pub fn diagonal(a: &CsMat<f64>) -> Vec<f64> {
     let mut d = vec![0.0; a.rows()];
-    for (v, (i, j)) in a.iter() {
-        if i == j {
-            d[i] += *v;
+    for (j, col) in a.outer_iterator().enumerate() {
+        for (i, v) in col.iter() {
+            if i == j {
+                d[i] += *v;
+            }
         }
     }
     d

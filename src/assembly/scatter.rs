@@ -13,7 +13,9 @@
 //! elements are added in element order.
 //!
 //! The congruence is Gustavson's row-by-column product with a dense accumulator, applied to both
-//! factors in one pass: column `j` of `Tᵀ A T` is `Σ_p T_pj Tᵀ A_{:,p}`.
+//! factors in one pass: column `j` of `Tᵀ A T` is `Σ_p T_pj Tᵀ A_{:,p}`. When the constraints
+//! are supports alone, `T` only selects DOFs and the product is the submatrix of `A` on them,
+//! copied directly (the same numbers: every entry is a one-term sum `1 · a · 1`).
 
 use rayon::prelude::*;
 use sprs::CsMat;
@@ -139,13 +141,16 @@ impl NodeBlockMatrix {
         self.values[base + B * slot + r] += v;
     }
 
-    /// CSC matrix with sorted row indices, exact zeros dropped.
+    /// CSC matrix with sorted row indices, exact zeros dropped. The nonzeros are counted
+    /// first, so the index and value arrays are allocated once at their final size (no
+    /// reallocation copies, no slack).
     pub fn into_csc(self) -> CsMat<f64> {
         let nodes = self.start.len() - 1;
         let n = B * nodes;
+        let nnz = self.values.iter().filter(|&&v| v != 0.0).count();
         let mut indptr = Vec::with_capacity(n + 1);
-        let mut indices = Vec::new();
-        let mut data = Vec::new();
+        let mut indices = Vec::with_capacity(nnz);
+        let mut data = Vec::with_capacity(nnz);
         indptr.push(0);
         for j in 0..nodes {
             let neighbours = self.neighbours(j);
@@ -167,14 +172,89 @@ impl NodeBlockMatrix {
     }
 }
 
+/// `Some(rows)` when `t` only selects DOFs: every column holds a single coefficient 1 and no
+/// two columns share a row (supports alone, no joints or links); `rows[j]` is the full DOF of
+/// reduced DOF `j`.
+fn selected_rows(t: &CsMat<f64>) -> Option<Vec<usize>> {
+    let mut rows = Vec::with_capacity(t.cols());
+    let mut taken = vec![false; t.rows()];
+    for col in t.outer_iterator() {
+        let (&[row], &[coefficient]) = (col.indices(), col.data()) else {
+            return None;
+        };
+        if coefficient != 1.0 || std::mem::replace(&mut taken[row], true) {
+            return None;
+        }
+        rows.push(row);
+    }
+    Some(rows)
+}
+
+/// `Tᵀ A T` for a selection `T` ([`selected_rows`]): the submatrix of `A` on the selected
+/// DOFs. The same numbers as the general product (each entry is `1 · a · 1`, one term), with
+/// no accumulator pass.
+fn select_submatrix(a: &CsMat<f64>, rows: &[usize]) -> CsMat<f64> {
+    let m = rows.len();
+    let mut reduced = vec![usize::MAX; a.rows()];
+    for (q, &row) in rows.iter().enumerate() {
+        reduced[row] = q;
+    }
+    let ascending = rows.windows(2).all(|w| w[0] < w[1]);
+    let nnz: usize = rows
+        .iter()
+        .map(|&p| {
+            let col = a.outer_view(p).expect("column in range");
+            col.indices()
+                .iter()
+                .zip(col.data())
+                .filter(|&(&i, &v)| reduced[i] != usize::MAX && v != 0.0)
+                .count()
+        })
+        .sum();
+    let mut indptr = Vec::with_capacity(m + 1);
+    let mut indices = Vec::with_capacity(nnz);
+    let mut data = Vec::with_capacity(nnz);
+    indptr.push(0);
+    let mut column: Vec<(usize, f64)> = Vec::new();
+    for &p in rows {
+        let col = a.outer_view(p).expect("column in range");
+        column.clear();
+        column.extend(
+            col.indices()
+                .iter()
+                .zip(col.data())
+                .filter(|&(&i, &v)| reduced[i] != usize::MAX && v != 0.0)
+                .map(|(&i, &v)| (reduced[i], v)),
+        );
+        if !ascending || !col.indices().windows(2).all(|w| w[0] < w[1]) {
+            column.sort_unstable_by_key(|&(q, _)| q);
+        }
+        for &(q, v) in &column {
+            indices.push(q);
+            data.push(v);
+        }
+        indptr.push(indices.len());
+    }
+    CsMat::new_csc((m, m), indptr, indices, data)
+}
+
 /// `Tᵀ A T` for a square CSC `A` (`n × n`) and a CSC `T` (`n × m`), as CSC with sorted
 /// indices. Columns are formed in parallel; the result does not depend on the thread count
 /// (each column is summed in the same order whatever thread forms it). Exact zeros are
 /// dropped.
 pub fn congruence(a: &CsMat<f64>, t: &CsMat<f64>) -> CsMat<f64> {
     assert!(a.is_csc() && t.is_csc(), "congruence takes CSC matrices");
-    let (n, m) = (t.rows(), t.cols());
+    let n = t.rows();
     assert_eq!(a.shape(), (n, n), "A and T do not conform");
+    match selected_rows(t) {
+        Some(rows) => select_submatrix(a, &rows),
+        None => gustavson_congruence(a, t),
+    }
+}
+
+/// [`congruence`] for any `T`: Gustavson's product with a dense accumulator.
+fn gustavson_congruence(a: &CsMat<f64>, t: &CsMat<f64>) -> CsMat<f64> {
+    let m = t.cols();
     let t_rows: CsMat<f64> = t.to_csr();
     // A few chunks per thread: each holds an m-long accumulator, so their number must not
     // grow with m.
@@ -291,6 +371,44 @@ mod tests {
         assert!(ours.data().iter().all(|&v| v != 0.0));
         // Nodes 1 and 0 share no group, so their block is absent from the pattern.
         assert!(ours.get(0, 6).is_none());
+    }
+
+    #[test]
+    fn a_selection_gives_the_general_products_numbers() {
+        // Supports alone make T a selection: the submatrix must be the Gustavson product's
+        // result bit for bit (the same one-term sums), zeros dropped alike.
+        let mut at = TriMat::new((6, 6));
+        let mut seed = 11u64;
+        for j in 0..6 {
+            for i in 0..6 {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                if (i + 2 * j) % 3 != 1 {
+                    at.add_triplet(i, j, (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+                }
+            }
+        }
+        let a: CsMat<f64> = at.to_csc();
+        let mut tt = TriMat::new((6, 4));
+        for (q, row) in [0, 2, 3, 5].into_iter().enumerate() {
+            tt.add_triplet(row, q, 1.0);
+        }
+        let t: CsMat<f64> = tt.to_csc();
+        assert!(selected_rows(&t).is_some());
+        let fast = congruence(&a, &t);
+        let general = gustavson_congruence(&a, &t);
+        assert_eq!(fast.indptr().raw_storage(), general.indptr().raw_storage());
+        assert_eq!(fast.indices(), general.indices());
+        assert_eq!(fast.data(), general.data());
+        // A tie (two rows in one column) or a scaled column is not a selection.
+        let mut tie = TriMat::new((6, 1));
+        tie.add_triplet(0, 0, 1.0);
+        tie.add_triplet(1, 0, 2.0);
+        assert!(selected_rows(&tie.to_csc()).is_none());
+        let mut scaled = TriMat::new((6, 1));
+        scaled.add_triplet(0, 0, 2.0);
+        assert!(selected_rows(&scaled.to_csc()).is_none());
     }
 
     #[test]

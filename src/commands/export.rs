@@ -1,6 +1,8 @@
 //! `flapmodal export`: write the meshed design (an actuator expanded first) as a CalculiX 2.20
-//! input deck with a `*FREQUENCY` step (`--step frequency`, the default) or a `*STATIC` step
-//! under the design's loads (`--step static`).
+//! input deck with a `*FREQUENCY` step (`--step frequency`, the default), a `*STATIC` step
+//! under the design's loads (`--step static`), a `*BUCKLE` step (`--step buckle`) or a
+//! `*STEADY STATE DYNAMICS` step under the design's `harmonic` excitation after a
+//! `*FREQUENCY` step (`--step steady-state`).
 
 use std::path::PathBuf;
 
@@ -20,7 +22,8 @@ pub struct ExportOptions {
     /// Number of modes in the *FREQUENCY step (overrides the design's `modes`).
     #[arg(long)]
     pub modes: Option<usize>,
-    /// Analysis step of the deck: frequency, static (under `loads`) or buckle (`loads` scaled).
+    /// Analysis step of the deck: frequency, static (under `loads`), buckle (`loads` scaled) or
+    /// steady-state (the `harmonic` section, after a frequency step).
     #[arg(long, value_enum, default_value = "frequency")]
     pub step: StepKind,
 }
@@ -35,6 +38,8 @@ pub enum StepKind {
     Static,
     // `*BUCKLE` under the `loads`.
     Buckle,
+    // `*FREQUENCY`, then `*STEADY STATE DYNAMICS` under the `harmonic` excitation.
+    SteadyState,
 }
 
 /// The outcome of [`export`].
@@ -66,6 +71,12 @@ pub fn export(options: &ExportOptions) -> Result<ExportRun, Error> {
         StepKind::Frequency => crate::export::calculix::Step::Frequency { modes },
         StepKind::Static => crate::export::calculix::Step::Static,
         StepKind::Buckle => crate::export::calculix::Step::Buckle { modes },
+        StepKind::SteadyState => crate::export::calculix::Step::SteadyState {
+            modes: options
+                .modes
+                .or(design.harmonic.as_ref().and_then(|h| h.modes))
+                .unwrap_or(modes),
+        },
     };
     let deck = crate::export::calculix::write_inp_step(&design, &mesh, &step, &name)?;
     report::write_atomic(&options.inp, deck.as_bytes())?;

@@ -31,6 +31,7 @@
 //! | `static` | `DIR/static-<name>/` | `static.json`, `displacements.csv`, `beam_forces.csv`, `static.vtu`, `deformed.png`/`.svg`, `report.md` |
 //! | `cycle` | `DIR/cycle-<name>/` | `cycle.json`, `cycle.csv`, `report.md`, `angular_velocity`, `deformation`, `drive_torque`, `wing_com_path` figures, `cycle.pvd` with `cycle_NNN.vtu` |
 //! | `buckle` | `DIR/buckle-<name>/` | `buckle.json`, `report.md`, `buckling_mode_<i>.png/svg`, `modes.vtu`, `mode_<i>.vtu`, `modes.pvd` |
+//! | `frf` | `DIR/frf-<name>/` | `frf.json`, `frf.csv`, `bode_magnitude.png`/`.svg`, `bode_phase.png`/`.svg`, `report.md` |
 //! | `export` | the `--inp` file | |
 //!
 //! `<name>` is the design's `name` key. A folder is assembled aside and swapped in whole
@@ -52,6 +53,7 @@ pub mod buckle;
 pub mod compare;
 pub mod cycle;
 pub mod export;
+pub mod frf;
 pub mod optimize;
 pub mod schema;
 pub mod statics;
@@ -197,6 +199,10 @@ mod tests {
         assert_eq!(
             parse::<optimize::OptimizeOptions>(&["--benchmark", "ZDT1"]),
             optimize::OptimizeOptions::benchmark("ZDT1".into())
+        );
+        assert_eq!(
+            parse::<frf::FrfCommandOptions>(&["a.json"]),
+            frf::FrfCommandOptions::new("a.json".into())
         );
         assert_eq!(
             parse::<schema::SchemaOptions>(&[]),

@@ -880,6 +880,7 @@ impl Design {
             // (the actuator's frame is the design's global frame); validation refuses point,
             // line and pressure loads on an actuator, whose points are generated.
             loads: self.loads.clone(),
+            harmonic: None,
         };
         design.validate(file)?;
         Ok(Some(ExpandedActuator {

@@ -12,6 +12,11 @@
 //!   `rotation_axis` (N·m·s/rad), `u₂ = 0` for a grounded damper.
 //! - `damping` on a revolute joint: a rotational dashpot (N·m·s/rad) on the relative rotation of
 //!   the joint's two points about the joint axis.
+//! - `damping.component_modes`: modal damping of a flexible body (one part or several), as a
+//!   multibody code damps it — each of the body's own modes at a constant `ratio` or at the
+//!   ratio of the frequency `bands` it falls in (ADAMS's default: 1 % below 100 Hz, 10 % below
+//!   1 kHz, 100 % above). The body's modes, its interface and the damping matrix are described in
+//!   [`crate::assembly::component_modes`].
 //!
 //! The two forms of earlier designs, `{"rayleigh": {…}}` and `{"ratios": […]}` alone, are the
 //! same object with one key, so they parse and serialise exactly as before. Loss factors, joint
@@ -45,6 +50,68 @@ pub struct Damping {
     /// Hysteretic loss factors per part (replacing the materials' `loss_factor` on that part).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub parts: Vec<PartLossFactor>,
+    /// Component modal damping of flexible bodies ([`ComponentModes`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub component_modes: Vec<ComponentModes>,
+}
+
+/// Modal damping of one flexible body: the modes of the body on its own (free interfaces to
+/// the rest, its supports kept; [`crate::assembly::component_modes`]) each damped at `ratio`,
+/// or at the ratio of the first of the `bands` whose `below_hz` exceeds the mode's frequency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ComponentModes {
+    /// The part that is the body (`part` of beams, shells, springs and point masses).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
+    /// Several parts forming one body (e.g. a wing's spar, battens and membrane).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<String>,
+    /// One damping ratio (fraction of critical, in [0, 10]) for every mode of the body.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ratio: Option<f64>,
+    /// Ratios by the body modes' frequency, ascending in `below_hz`; the last band has no
+    /// `below_hz` and holds every mode above the one before.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bands: Vec<ModalDampingBand>,
+}
+
+/// One frequency band of [`ComponentModes::bands`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ModalDampingBand {
+    /// Upper end of the band (exclusive), Hz of the body's own modes; absent on the last band.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub below_hz: Option<f64>,
+    /// Damping ratio of the body modes in the band (fraction of critical).
+    pub ratio: f64,
+}
+
+impl ComponentModes {
+    /// The part names of the body.
+    pub fn part_names(&self) -> Vec<&str> {
+        self.part
+            .iter()
+            .map(String::as_str)
+            .chain(self.parts.iter().map(String::as_str))
+            .collect()
+    }
+
+    /// The damping ratio of a body mode of frequency `frequency_hz`.
+    pub fn ratio_at(&self, frequency_hz: f64) -> f64 {
+        if let Some(r) = self.ratio {
+            return r;
+        }
+        self.bands
+            .iter()
+            .find(|b| b.below_hz.map_or(true, |f| frequency_hz < f))
+            .map_or(0.0, |b| b.ratio)
+    }
+
+    /// Whether any of its ratios is positive.
+    fn damps(&self) -> bool {
+        self.ratio.is_some_and(|r| r > 0.0) || self.bands.iter().any(|b| b.ratio > 0.0)
+    }
 }
 
 /// Rayleigh damping `C = αM + βK`.
@@ -123,6 +190,11 @@ pub fn non_proportional_sources(design: &Design) -> Vec<String> {
         for (i, p) in d.parts.iter().enumerate() {
             if p.loss_factor > 0.0 {
                 out.push(format!("damping.parts[{i}]"));
+            }
+        }
+        for (i, c) in d.component_modes.iter().enumerate() {
+            if c.damps() {
+                out.push(format!("damping.component_modes[{i}]"));
             }
         }
     }
@@ -348,6 +420,131 @@ fn validate_object(design: &Design, d: &Damping, file: &str) -> Result<(), Error
             ));
         }
     }
+    for (i, c) in d.component_modes.iter().enumerate() {
+        validate_component(d, i, c, file)?;
+    }
+    Ok(())
+}
+
+/// A damping ratio in [0, MAX_DAMPING_RATIO].
+fn check_ratio(file: &str, path: &str, ratio: f64) -> Result<(), Error> {
+    if ratio.is_finite() && (0.0..=MAX_DAMPING_RATIO).contains(&ratio) {
+        Ok(())
+    } else {
+        Err(err(
+            file,
+            path,
+            format!(
+                "a damping ratio must be a finite fraction of critical in [0, {MAX_DAMPING_RATIO}], found {ratio}"
+            ),
+        ))
+    }
+}
+
+fn validate_component(d: &Damping, i: usize, c: &ComponentModes, file: &str) -> Result<(), Error> {
+    let path = format!("damping.component_modes[{i}]");
+    match (&c.part, c.parts.is_empty()) {
+        (Some(_), false) => {
+            return Err(err(
+                file,
+                &path,
+                "give part (one part) or parts (a list forming one body), not both",
+            ))
+        }
+        (None, true) => {
+            return Err(err(
+                file,
+                &path,
+                "needs the part (or parts) whose modes are damped",
+            ))
+        }
+        _ => {}
+    }
+    let names = c.part_names();
+    for (k, name) in names.iter().enumerate() {
+        let key = match &c.part {
+            Some(_) => format!("{path}.part"),
+            None => format!("{path}.parts[{k}]"),
+        };
+        if names[..k].contains(name) {
+            return Err(err(file, key, format!("the part {name:?} is given twice")));
+        }
+        if let Some(j) = d.component_modes[..i]
+            .iter()
+            .position(|o| o.part_names().contains(name))
+        {
+            return Err(err(
+                file,
+                key,
+                format!(
+                    "the part {name:?} is already a body of damping.component_modes[{j}] (a part belongs to one body)"
+                ),
+            ));
+        }
+    }
+    match (c.ratio, c.bands.is_empty()) {
+        (Some(_), false) => {
+            return Err(err(
+                file,
+                &path,
+                "give either ratio (one ratio for every mode) or bands, not both",
+            ))
+        }
+        (None, true) => {
+            return Err(err(
+                file,
+                &path,
+                "needs a ratio or frequency bands ([{below_hz, ratio}, …, {ratio}])",
+            ))
+        }
+        (Some(r), true) => check_ratio(file, &format!("{path}.ratio"), r)?,
+        (None, false) => {
+            let last = c.bands.len() - 1;
+            let mut previous: Option<f64> = None;
+            for (k, b) in c.bands.iter().enumerate() {
+                let key = format!("{path}.bands[{k}]");
+                check_ratio(file, &format!("{key}.ratio"), b.ratio)?;
+                match (b.below_hz, k == last) {
+                    (Some(f), true) => {
+                        return Err(err(
+                            file,
+                            format!("{key}.below_hz"),
+                            format!(
+                                "the last band is open-ended (it holds every mode above the band before it): remove its below_hz ({f})"
+                            ),
+                        ))
+                    }
+                    (None, false) => {
+                        return Err(err(
+                            file,
+                            format!("{key}.below_hz"),
+                            "only the last band may be open-ended: give below_hz",
+                        ))
+                    }
+                    (Some(f), false) => {
+                        if !(f.is_finite() && f > 0.0) {
+                            return Err(err(
+                                file,
+                                format!("{key}.below_hz"),
+                                format!("must be a positive finite frequency in Hz, found {f}"),
+                            ));
+                        }
+                        if let Some(p) = previous.filter(|p| f <= *p) {
+                            return Err(err(
+                                file,
+                                format!("{key}.below_hz"),
+                                format!(
+                                    "the bands must ascend in below_hz: {f} Hz does not exceed the band before ({p} Hz)"
+                                ),
+                            ));
+                        }
+                        previous = Some(f);
+                    }
+                    (None, true) => {}
+                }
+            }
+        }
+    }
     Ok(())
 }
 
@@ -372,6 +569,24 @@ pub(crate) fn check_part_names(
                     p.part
                 ),
             ));
+        }
+    }
+    for (i, c) in d.component_modes.iter().enumerate() {
+        for (k, name) in c.part_names().into_iter().enumerate() {
+            if !stiff_parts.contains(name) {
+                let known: Vec<&str> = stiff_parts.iter().map(String::as_str).collect();
+                let key = match &c.part {
+                    Some(_) => format!("damping.component_modes[{i}].part"),
+                    None => format!("damping.component_modes[{i}].parts[{k}]"),
+                };
+                return Err(err(
+                    file,
+                    key,
+                    format!(
+                        "component modes need a part with elements or springs: found {name:?}, the parts are {known:?}"
+                    ),
+                ));
+            }
         }
     }
     Ok(())

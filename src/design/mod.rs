@@ -13,6 +13,7 @@
 
 pub mod actuator;
 pub mod damping;
+pub mod harmonic;
 pub mod loads;
 pub mod prestress;
 mod validate;
@@ -99,6 +100,10 @@ pub struct Design {
     /// `flapmodal static` solves for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub loads: Option<loads::Loads>,
+    /// Harmonic response: frequency range, excitation and responses ([`harmonic`]); what
+    /// `flapmodal frf` computes the frequency response for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub harmonic: Option<harmonic::Harmonic>,
 }
 
 /// A beam cross-section, by shape. Width lies along the beam's local y axis, height along its

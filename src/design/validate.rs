@@ -488,6 +488,7 @@ impl Design {
             }
         }
         super::loads::validate(self, file)?;
+        super::harmonic::validate(self, file)?;
         if self.actuator.is_none() {
             let stiff_parts: std::collections::BTreeSet<String> = (self.beams.iter().map(|b| {
                 b.part

@@ -68,6 +68,7 @@ use crate::element::DOFS_PER_NODE;
 use crate::error::Error;
 use crate::mesh::Mesh;
 
+pub mod harmonic;
 pub mod loads;
 
 /// Widest numeric field ccx reads (`f20.0` in its keyword readers).
@@ -346,6 +347,9 @@ pub enum Step {
     /// `*BUCKLE` for the lowest `modes` load factors of the design's `loads` (the load cards
     /// of [`Step::Static`] inside the buckling step, which ccx scales).
     Buckle { modes: usize },
+    /// `*FREQUENCY` for `modes` modes, then `*STEADY STATE DYNAMICS` under the design's
+    /// `harmonic` excitation with its Rayleigh damping ([`harmonic`]).
+    SteadyState { modes: usize },
 }
 
 /// [`write_inp`] with a chosen analysis step. A `*STATIC` step needs the design's `loads`
@@ -357,7 +361,7 @@ pub fn write_inp_step(
     file: &str,
 ) -> Result<String, Error> {
     let modes = match *step {
-        Step::Frequency { modes } | Step::Buckle { modes } => modes,
+        Step::Frequency { modes } | Step::Buckle { modes } | Step::SteadyState { modes } => modes,
         Step::Static => 1,
     };
     let preloaded = matches!(step, Step::Frequency { .. })
@@ -372,7 +376,7 @@ pub fn write_inp_step(
             format!("must be between 1 and {MAX_MODES}, found {modes}"),
         ));
     }
-    if (*step != (Step::Frequency { modes }) || preloaded)
+    if (matches!(step, Step::Static | Step::Buckle { .. }) || preloaded)
         && !design.loads.as_ref().is_some_and(|l| !l.is_empty())
     {
         return Err(Error::invalid(
@@ -824,6 +828,10 @@ pub fn write_inp_step(
             w,
             "** analysis: *STATIC under the design's loads (linear); units SI: m, kg, s, N, Pa"
         ),
+        Step::SteadyState { .. } => writeln!(
+            w,
+            "** analysis: *FREQUENCY ({modes} modes), then *STEADY STATE DYNAMICS under the design's harmonic excitation; units SI: m, kg, s, N, Pa"
+        ),
         Step::Buckle { .. } => writeln!(
             w,
             "** analysis: *BUCKLE, the lowest {modes} load factors of the design's loads; units SI: m, kg, s, N, Pa"
@@ -907,7 +915,7 @@ pub fn write_inp_step(
         w,
         "**   flapmodal's by the two discretisation errors (torsion of one brick across a section is stiff)"
     );
-    if design.damping.is_some() {
+    if design.damping.is_some() && !matches!(step, Step::SteadyState { .. }) {
         let _ = writeln!(
             w,
             "** not exported: the design's Rayleigh damping (a *FREQUENCY step computes undamped modes,"
@@ -1317,6 +1325,9 @@ pub fn write_inp_step(
         }
         Step::Static => {
             loads::static_step(w, design, mesh, &deck(), file)?;
+        }
+        Step::SteadyState { modes } => {
+            harmonic::steady_state_steps(w, design, mesh, &deck(), *modes, file)?;
         }
     }
     Ok(out)

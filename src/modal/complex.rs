@@ -1,7 +1,7 @@
 //! Complex modes of non-proportionally damped models: `(λ²M + λC + K + iK_η)ψ = 0`.
 //!
-//! **Model.** Viscous damping `C = αM + βK + Σ c b bᵀ` (Rayleigh plus dashpots and joint
-//! dampers, [`crate::assembly::damping`]) and hysteretic damping `K_η = Σₚ ηₚKₚ` (loss factors of
+//! **Model.** Viscous damping `C = αM + βK + Σ c b bᵀ + Σ C_p` (Rayleigh, dashpots and joint
+//! dampers, component modal damping of flexible bodies, [`crate::assembly::damping`]) and hysteretic damping `K_η = Σₚ ηₚKₚ` (loss factors of
 //! materials and parts). For hysteretic damping alone the time-domain root is `λ = i√μ`, μ the
 //! complex eigenvalue of `(K + iK_η)φ = μMφ`, taking the root with `Im λ > 0`: with complex
 //! stiffness the roots are *not* conjugate pairs; their mirrors `−i√μ` grow in time and are
@@ -33,7 +33,8 @@
 //! modal complex eigenvalue solution): the basis is the undamped modes solved
 //! ([`projection_modes`]: twice the requested number plus four by default) and static
 //! correction (residual) vectors `(K − σM)⁻¹ f` for the force patterns f the retained modes
-//! cannot represent — each damper's pattern `b` and `K_ηφᵢ` for each retained mode — with the
+//! cannot represent — each damper's pattern `b`, and `K_ηφᵢ` and the component modal damping force `C_pφᵢ`
+//! ([`crate::assembly::component_modes`]) for each retained mode — with the
 //! retained modes' content removed from f first, then M-orthonormalised (vectors that add less
 //! than 10⁻⁸ of their norm are dropped). The reduced quadratic problem is solved densely and
 //! its roots lifted. A basis of every mode is exact; `tests/damping.rs` shows the convergence
@@ -173,6 +174,9 @@ pub fn viscous_damping(
     }
     if let Some(cd) = &damping.c_discrete {
         c = &c + cd;
+    }
+    if let Some(cp) = &damping.c_component {
+        c = &c + cp;
     }
     c.to_csc()
 }
@@ -510,10 +514,14 @@ fn projection_basis(
     let modes = phi.ncols();
     // Force patterns the retained modes cannot represent.
     let mut forces: Vec<Vec<f64>> = damping.dampers.iter().map(|d| d.pattern.clone()).collect();
-    if let Some(kl) = &damping.k_loss {
+    // Damping forces of the retained modes: hysteretic K_ηφᵢ and the bodies' C_pφᵢ.
+    for a in [&damping.k_loss, &damping.c_component]
+        .into_iter()
+        .flatten()
+    {
         for j in 0..modes {
             if !rigid.contains(&j) {
-                forces.push(sp_mul(kl, phi.col_as_slice(j)));
+                forces.push(sp_mul(a, phi.col_as_slice(j)));
             }
         }
     }

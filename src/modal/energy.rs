@@ -1,4 +1,14 @@
-//! Where a mode stores its strain energy: the share of `½ φᵀKφ` held by each part of the model.
+//! Where a mode stores its energy: the share of its strain energy `½ φᵀKφ` and of its kinetic
+//! energy `½ ω² φᵀMφ` held by each part of the model.
+//!
+//! Kinetic energy by part: the element kinetic energy of Nastran (`EKE`), Tₑ ∝ ½ φₑᵀMₑφₑ with
+//! the element's consistent mass, and ½ (m|φ_u|² + Σ Iₖφ_θₖ²) for a point mass, summed over the
+//! parts (`"part"` on beams, shells and point masses; unnamed point masses are
+//! [`UNNAMED_POINT_MASSES`]). Every mass of the model is an element's or a point mass's, so the
+//! shares add up to 1. Strain shares say which part a mode deforms, kinetic shares which part
+//! moves: a flapping mode swings the wing (kinetic) against the drive spring (strain), and a
+//! damping source acting on motion (component modal damping, dashpots) or on strain (loss
+//! factors) weighs the one or the other.
 //!
 //! This is the element strain energy of Nastran (`ESE`) and Abaqus (`ELSE`) summed over the
 //! parts a design names (`"part"` on beams, shells and springs; an actuator names its links,
@@ -28,6 +38,124 @@ pub const UNNAMED_BEAMS: &str = "beams";
 pub const UNNAMED_SHELLS: &str = "shells";
 /// See [`UNNAMED_BEAMS`].
 pub const UNNAMED_SPRINGS: &str = "springs";
+/// Part name of the point masses a design leaves unnamed.
+pub const UNNAMED_POINT_MASSES: &str = "point masses";
+
+/// Kinetic energy per unit ω² (½ φᵀM_pφ, J·s²/rad² for φᵀMφ = 1 kg) of every part, per mode;
+/// `m_full` is the assembled mass on all nodal DOFs (used when one part holds all the mass).
+pub fn kinetic_energy_by_part(
+    design: &Design,
+    mesh: &Mesh,
+    m_full: &sprs::CsMat<f64>,
+    shapes: &[Vec<f64>],
+    file: &str,
+) -> Result<Vec<BTreeMap<String, f64>>, Error> {
+    let quadratic = |shape: &[f64]| {
+        let mu = crate::modal::sp_mul(m_full, shape);
+        0.5 * shape.iter().zip(&mu).map(|(a, b)| a * b).sum::<f64>()
+    };
+    if let Some(part) = only_mass_part(design) {
+        return Ok(shapes
+            .iter()
+            .map(|shape| BTreeMap::from([(part.to_string(), quadratic(shape))]))
+            .collect());
+    }
+    let energies = |nodes: &[usize], m: &[f64], size: usize| -> Vec<f64> {
+        let m = nalgebra::DMatrixView::from_slice(m, size, size);
+        shapes
+            .iter()
+            .map(|shape| {
+                let u = DVector::from_iterator(
+                    size,
+                    nodes.iter().flat_map(|&n| {
+                        shape[n * DOFS_PER_NODE..(n + 1) * DOFS_PER_NODE]
+                            .iter()
+                            .copied()
+                    }),
+                );
+                0.5 * u.dot(&(m * &u))
+            })
+            .collect()
+    };
+    let beams: Vec<Result<Vec<f64>, Error>> = (0..mesh.beams.len())
+        .into_par_iter()
+        .map(|i| {
+            with_beam_element(design, mesh, i, file, |el| {
+                Ok(energies(
+                    &mesh.beams[i].nodes,
+                    el.consistent_mass()?.as_slice(),
+                    12,
+                ))
+            })
+        })
+        .collect();
+    let shells: Vec<Result<Vec<f64>, Error>> = (0..mesh.shells.len())
+        .into_par_iter()
+        .map(|i| {
+            with_shell_element(design, mesh, i, file, |el| {
+                Ok(energies(
+                    &mesh.shells[i].nodes,
+                    el.consistent_mass()?.as_slice(),
+                    24,
+                ))
+            })
+        })
+        .collect();
+    let mut by_part: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); shapes.len()];
+    let mut add = |part: &str, e: &[f64]| {
+        for (mode, &value) in by_part.iter_mut().zip(e) {
+            *mode.entry(part.to_string()).or_insert(0.0) += value;
+        }
+    };
+    for (record, e) in mesh.beams.iter().zip(beams) {
+        let part = design.beams[record.line].part.as_deref();
+        add(part.unwrap_or(UNNAMED_BEAMS), &e?);
+    }
+    for (record, e) in mesh.shells.iter().zip(shells) {
+        let part = design.shells[record.patch].part.as_deref();
+        add(part.unwrap_or(UNNAMED_SHELLS), &e?);
+    }
+    for pm in &design.point_masses {
+        let Some(node) = mesh.point_nodes[pm.point] else {
+            continue;
+        };
+        let d = node * DOFS_PER_NODE;
+        let e: Vec<f64> = shapes
+            .iter()
+            .map(|shape| {
+                let translation: f64 = (0..3).map(|c| shape[d + c].powi(2)).sum();
+                let rotation: f64 = pm.inertia.map_or(0.0, |i| {
+                    (0..3).map(|c| i[c] * shape[d + 3 + c].powi(2)).sum()
+                });
+                0.5 * (pm.mass * translation + rotation)
+            })
+            .collect();
+        add(pm.part.as_deref().unwrap_or(UNNAMED_POINT_MASSES), &e);
+    }
+    Ok(by_part)
+}
+
+/// The part name when every beam, shell and point mass belongs to the same one.
+fn only_mass_part(design: &Design) -> Option<&str> {
+    let mut names = (design
+        .beams
+        .iter()
+        .map(|b| b.part.as_deref().unwrap_or(UNNAMED_BEAMS)))
+    .chain(
+        design
+            .shells
+            .iter()
+            .map(|s| s.part.as_deref().unwrap_or(UNNAMED_SHELLS)),
+    )
+    .chain(
+        design
+            .point_masses
+            .iter()
+            .map(|p| p.part.as_deref().unwrap_or(UNNAMED_POINT_MASSES)),
+    );
+    let first = names.next()?;
+    names.all(|n| n == first).then_some(first)
+}
 
 /// Strain energy (J per unit modal amplitude², i.e. for φᵀMφ = 1 kg) of every part, per mode.
 /// `shapes` are full-DOF mode shapes (`6 × nodes` each), `k_full` the assembled stiffness on

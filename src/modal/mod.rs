@@ -11,7 +11,8 @@
 //! - rotational participation Γ_θ = φᵢᵀ M r_θ about global axes through a reference point (an
 //!   actuator's rocker pivot D, whose x axis is the flapping axis), effective inertia Γ_θ² and
 //!   its fraction of the total rotary inertia ([`participation`]);
-//! - the share of its strain energy held by each named part of the model ([`energy`]);
+//! - the share of its strain energy and of its kinetic energy held by each named part of the
+//!   model ([`energy`]);
 //! - for actuators, its distance from the nearest flapping harmonic ([`resonance`]).
 //!
 //! `--around-hz` searches keep the global mode numbers: a mode's number is one more than the
@@ -170,6 +171,9 @@ pub struct Mode {
     pub converged: bool,
     /// Share of the mode's strain energy in each part (summing to 1); empty for rigid modes.
     pub strain_energy_fraction: BTreeMap<String, f64>,
+    /// Share of the mode's kinetic energy in each part (beams, shells and point masses by their
+    /// `part`; summing to 1), rigid modes included ([`energy`]).
+    pub kinetic_energy_fraction: BTreeMap<String, f64>,
     // Damping beyond Rayleigh ([`complex`]); all absent from undamped reports.
     /// −Re λ, 1/s (ζω for a Rayleigh-damped mode).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -583,6 +587,7 @@ pub fn analyze_named(
                 backward_error,
                 converged,
                 strain_energy_fraction: BTreeMap::new(),
+                kinetic_energy_fraction: BTreeMap::new(),
                 decay_rate: None,
                 damped_frequency_hz: None,
                 damping_source: None,
@@ -601,6 +606,10 @@ pub fn analyze_named(
         warnings.extend(mode_warnings);
     }
     let energies = energy::strain_energy_by_part(design, &mesh, &system.k_full, &shapes, file)?;
+    let kinetic = energy::kinetic_energy_by_part(design, &mesh, &system.m_full, &shapes, file)?;
+    for (mode, t) in modes.iter_mut().zip(&kinetic) {
+        mode.kinetic_energy_fraction = energy::fractions(t);
+    }
     for (mode, e) in modes.iter_mut().zip(&energies) {
         if mode.kind == ModeKind::Rigid {
             continue;
@@ -723,6 +732,18 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// `A x` for a square sprs CSC matrix.
 pub(crate) fn sp_mul(a: &sprs::CsMat<f64>, x: &[f64]) -> Vec<f64> {
     let mut y = vec![0.0; a.rows()];
+    if a.is_csc() {
+        // Column by column over the raw arrays: the order of the generic iterator below,
+        // without its per-entry index bookkeeping.
+        let (indptr, indices, data) = (a.indptr(), a.indices(), a.data());
+        for (j, &xj) in x.iter().enumerate().take(a.cols()) {
+            let range = indptr.outer_inds_sz(j);
+            for (&i, &v) in indices[range.clone()].iter().zip(&data[range]) {
+                y[i] += v * xj;
+            }
+        }
+        return y;
+    }
     for (v, (i, j)) in a.iter() {
         y[i] += v * x[j];
     }

@@ -63,6 +63,7 @@ pub fn modal_markdown(
         }
         s.push('\n');
     }
+    energy_table(&mut s, result);
 
     if !figures.is_empty() {
         let _ = writeln!(s, "## Figures\n");
@@ -289,6 +290,51 @@ fn modal_table(s: &mut String, r: &ModalResult) {
             Some(p) => format!("the {p}"),
         }
     );
+}
+
+/// Strain and kinetic energy shares by part, one row per mode: where each mode deforms and
+/// what moves ([`crate::modal::energy`]).
+fn energy_table(s: &mut String, r: &ModalResult) {
+    let parts: std::collections::BTreeSet<&str> = r
+        .modes
+        .iter()
+        .flat_map(|m| {
+            m.strain_energy_fraction
+                .keys()
+                .chain(m.kinetic_energy_fraction.keys())
+                .map(String::as_str)
+        })
+        .collect();
+    if parts.len() < 2 {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "## Energy by part\n\nShare of each mode's strain energy / kinetic energy in each part, %.\n"
+    );
+    let _ = write!(s, "| mode | f [Hz] |");
+    for p in &parts {
+        let _ = write!(s, " {} |", cell(p));
+    }
+    let _ = write!(s, "\n|---|---|");
+    for _ in &parts {
+        s.push_str("---|");
+    }
+    s.push('\n');
+    let pct = |v: Option<&f64>| v.map_or("–".to_string(), |v| format!("{:.1}", 100.0 * v));
+    for m in &r.modes {
+        let _ = write!(s, "| {} | {} |", m.mode, significant(m.frequency_hz, 6));
+        for p in &parts {
+            let _ = write!(
+                s,
+                " {} / {} |",
+                pct(m.strain_energy_fraction.get(*p)),
+                pct(m.kinetic_energy_fraction.get(*p))
+            );
+        }
+        s.push('\n');
+    }
+    s.push('\n');
 }
 
 #[cfg(test)]

@@ -3,9 +3,12 @@
 //! Reports read results, never solvers. Every file is written to a temporary name in the target
 //! directory and renamed into place, and a report directory is assembled under a temporary name
 //! and swapped in only when complete, so an interrupted run leaves the previous report or the new
-//! one, never a half-written file.
+//! one, never a half-written file. A file is flushed to disk before it is renamed into place; the
+//! files of a report directory are flushed together, all at once, just before the directory is
+//! swapped in (one journal commit instead of one per file).
 
 pub mod cycle;
+pub mod frf_report;
 pub mod markdown;
 pub mod plot;
 pub mod static_report;
@@ -20,6 +23,39 @@ use crate::error::Error;
 use crate::modal::compare::Comparison;
 use crate::modal::sweep::Sweep;
 use crate::modal::ModalResult;
+
+/// Report directories being assembled ([`write_report_dir`]): their files are flushed to disk
+/// together when the directory is complete, not one by one.
+static STAGING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn flushed_with_directory(dir: &Path) -> bool {
+    STAGING
+        .lock()
+        .map(|dirs| dirs.iter().any(|d| d == dir))
+        .unwrap_or(false)
+}
+
+/// Flushes every file of `dir` to disk, each on its own thread so that the file system commits
+/// them together, then the directory itself.
+fn sync_directory(dir: &Path) -> std::io::Result<()> {
+    let files: Vec<PathBuf> = fs::read_dir(dir)?
+        .map(|e| e.map(|e| e.path()))
+        .collect::<std::io::Result<_>>()?;
+    let files: Vec<&PathBuf> = files.iter().filter(|p| p.is_file()).collect();
+    for group in files.chunks(32) {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = group
+                .iter()
+                .map(|p| scope.spawn(move || fs::File::open(p)?.sync_all()))
+                .collect();
+            handles.into_iter().try_for_each(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(std::io::Error::other("flushing a report file")))
+            })
+        })?;
+    }
+    fs::File::open(dir)?.sync_all()
+}
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
@@ -39,7 +75,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let result = (|| {
         let mut f = fs::File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
+        if !flushed_with_directory(dir) {
+            f.sync_all()?;
+        }
         fs::rename(&tmp, path)
     })();
     if result.is_err() {
@@ -69,7 +107,14 @@ pub fn write_report_dir(
     let staging = parent.join(format!(".{name}.new-{pid}"));
     let _ = fs::remove_dir_all(&staging);
     fs::create_dir_all(&staging).map_err(werr(&staging))?;
-    if let Err(e) = fill(&staging) {
+    if let Ok(mut dirs) = STAGING.lock() {
+        dirs.push(staging.clone());
+    }
+    let filled = fill(&staging).and_then(|()| sync_directory(&staging).map_err(werr(&staging)));
+    if let Ok(mut dirs) = STAGING.lock() {
+        dirs.retain(|d| d != &staging);
+    }
+    if let Err(e) = filled {
         let _ = fs::remove_dir_all(&staging);
         return Err(e);
     }
@@ -179,6 +224,15 @@ pub fn modes_csv(result: &ModalResult) -> String {
         s.push(',');
         s.push_str(&csv_field(&format!("strain_energy_fraction:{part}")));
     }
+    let mass_parts: std::collections::BTreeSet<&str> = result
+        .modes
+        .iter()
+        .flat_map(|m| m.kinetic_energy_fraction.keys().map(String::as_str))
+        .collect();
+    for part in &mass_parts {
+        s.push(',');
+        s.push_str(&csv_field(&format!("kinetic_energy_fraction:{part}")));
+    }
     s.push('\n');
     let opt = |v: Option<f64>| v.map(csv_number).unwrap_or_default();
     for m in &result.modes {
@@ -220,6 +274,14 @@ pub fn modes_csv(result: &ModalResult) -> String {
         );
         for part in &parts {
             match m.strain_energy_fraction.get(*part) {
+                Some(share) => {
+                    let _ = write!(s, ",{}", csv_number(*share));
+                }
+                None => s.push(','),
+            }
+        }
+        for part in &mass_parts {
+            match m.kinetic_energy_fraction.get(*part) {
                 Some(share) => {
                     let _ = write!(s, ",{}", csv_number(*share));
                 }

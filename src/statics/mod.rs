@@ -213,36 +213,66 @@ pub fn solve_named(
         }
     };
     let mesh = Mesh::generate(design, file)?;
-    let system = assembly::assemble(design, &mesh, file)?;
-    let lv = load_vector(design, &loads, &mesh, &system.m_full, file)?;
-    let f_red = reduce(&system, &lv.full);
-    let t_assembled = clock.elapsed().as_secs_f64();
-
     let solve_error = |source| Error::Solve {
         file: file.to_string(),
         source,
     };
-    let k = crate::solve::as_faer(&system.k).map_err(solve_error)?;
-    let m = crate::solve::as_faer(&system.m).map_err(solve_error)?;
-    let is_free = |q: &[f64]| {
+    let is_free = |system: &System, q: &[f64]| {
         let full = system.reduction.expand(q);
         crate::modal::rigid::deformation_ratio(design, &mesh, &full)
             < crate::modal::rigid::RIGID_DEFORMATION_RATIO
     };
-    let (q, factor_nonzeros) = match solve_static(k, m, &f_red, &is_free).map_err(solve_error)? {
-        StaticSolution::Solved { q, factor_nonzeros } => (q, factor_nonzeros),
-        StaticSolution::Free { motions } => {
-            let full: Vec<Vec<f64>> = motions.iter().map(|q| system.reduction.expand(q)).collect();
-            return Err(Error::invalid(
-                file,
-                "supports",
-                format!(
-                    "the structure is not held against every rigid motion: {}; a static load would move it without limit. Add supports (or springs) that hold it",
-                    freedom::describe_free_motions(&mesh, &full)
-                ),
-            ));
+    let solve_system = |system: &System, f_red: &[f64]| {
+        let k = crate::solve::as_faer(&system.k)?;
+        let m = crate::solve::as_faer(&system.m)?;
+        solve_static(k, m, f_red, &|q: &[f64]| is_free(system, q))
+    };
+    // Without gravity the mass matrix serves only the total mass (summed from the elements
+    // instead) and the free-motion probe (which then iterates on K alone): K is assembled
+    // and factored by itself. Any other outcome than a solution — a DOF without stiffness, a
+    // failed factorization, a free motion — is judged again with the mass assembled, so errors
+    // read as they do with it.
+    let gravity = loads.gravity.is_some_and(|g| g.iter().any(|&c| c != 0.0));
+    let mut t_assembled = None;
+    let mut stiffness_only = None;
+    if !gravity {
+        if let Some((system, mass)) = assembly::assemble_stiffness(design, &mesh, file)? {
+            let lv = load_vector(design, &loads, &mesh, &system.m_full, file)?;
+            let f_red = reduce(&system, &lv.full);
+            t_assembled = Some(clock.elapsed().as_secs_f64());
+            if let Ok(StaticSolution::Solved { q, factor_nonzeros }) = solve_system(&system, &f_red)
+            {
+                stiffness_only = Some((system, Some(mass), lv, q, factor_nonzeros));
+            }
+        }
+    }
+    let (system, element_mass, lv, q, factor_nonzeros) = match stiffness_only {
+        Some(solved) => solved,
+        None => {
+            let system = assembly::assemble(design, &mesh, file)?;
+            let lv = load_vector(design, &loads, &mesh, &system.m_full, file)?;
+            let f_red = reduce(&system, &lv.full);
+            t_assembled.get_or_insert(clock.elapsed().as_secs_f64());
+            match solve_system(&system, &f_red).map_err(solve_error)? {
+                StaticSolution::Solved { q, factor_nonzeros } => {
+                    (system, None, lv, q, factor_nonzeros)
+                }
+                StaticSolution::Free { motions } => {
+                    let full: Vec<Vec<f64>> =
+                        motions.iter().map(|q| system.reduction.expand(q)).collect();
+                    return Err(Error::invalid(
+                        file,
+                        "supports",
+                        format!(
+                            "the structure is not held against every rigid motion: {}; a static load would move it without limit. Add supports (or springs) that hold it",
+                            freedom::describe_free_motions(&mesh, &full)
+                        ),
+                    ));
+                }
+            }
         }
     };
+    let t_assembled = t_assembled.unwrap_or(0.0);
     let u = system.reduction.expand(&q);
     if u.iter().any(|v| !v.is_finite()) {
         return Err(Error::invalid(
@@ -273,11 +303,11 @@ pub fn solve_named(
     let applied = resultant(&mesh, &lv.full);
     let reaction = resultant(&mesh, &r);
     let strain_energy = 0.5 * u.iter().zip(&ku).map(|(a, b)| a * b).sum::<f64>();
-    let total_mass = {
+    let total_mass = element_mass.unwrap_or_else(|| {
         let ex = load_vector::uniform_translation(mesh.node_count(), &[1.0, 0.0, 0.0]);
         let mx = load_vector::csc_matvec(&system.m_full, &ex);
         ex.iter().zip(&mx).map(|(a, b)| a * b).sum::<f64>()
-    };
+    });
 
     let translation = |node: usize| {
         let d = node * DOFS_PER_NODE;

@@ -75,3 +75,37 @@ pub fn table(dat: &str, heading: &str, width: usize, col: usize) -> Vec<f64> {
 pub fn frequencies(dat: &str) -> Vec<f64> {
     table(dat, EIGENVALUE_OUTPUT, 5, 3)
 }
+
+/// The `*NODE PRINT` U table of a `*STEADY STATE DYNAMICS` step for one ccx `node`: per
+/// frequency (Hz) the real and imaginary parts of (ux, uy, uz). ccx prints each frequency's
+/// real part first, then its imaginary part, both headed "displacements … and time f".
+pub fn steady_state_displacements(dat: &str, node: usize) -> Vec<(f64, [f64; 3], [f64; 3])> {
+    let mut blocks: Vec<(f64, [f64; 3])> = Vec::new();
+    let mut time = None;
+    for line in dat.lines() {
+        if line.contains("displacements (vx,vy,vz)") {
+            time = line
+                .split_whitespace()
+                .last()
+                .and_then(|t| t.parse::<f64>().ok());
+            continue;
+        }
+        if line.chars().any(|c| c.is_ascii_alphabetic() && c != 'E') {
+            // Another table (the participation factors of the next frequency).
+            time = None;
+            continue;
+        }
+        let f: Vec<&str> = line.split_whitespace().collect();
+        if let (Some(t), 4) = (time, f.len()) {
+            if f[0].parse::<usize>().ok() == Some(node) {
+                let v = [1, 2, 3].map(|i| f[i].parse::<f64>().expect("number"));
+                blocks.push((t, v));
+            }
+        }
+    }
+    blocks
+        .chunks(2)
+        .filter(|c| c.len() == 2)
+        .map(|c| (c[0].0, c[0].1, c[1].1))
+        .collect()
+}

@@ -339,6 +339,7 @@ impl Requirements {
             modes: t.modes,
             compliant_joints: Vec::new(),
             loads: None,
+            harmonic: None,
             prestress: None,
             actuator: Some(ActuatorSpec {
                 crank: x[0] * d,

@@ -378,6 +378,22 @@ fn downsample(rgb: &[u8], w: usize, h: usize, k: usize) -> Vec<u8> {
     let (ow, oh) = (w / k, h / k);
     let mut out = vec![0u8; ow * oh * 3];
     let n = (k * k) as u32;
+    if k == 2 && ow > 0 {
+        // The supersampling factor in use: two source rows at a time, the same sums and
+        // rounding as the general loop below.
+        for (oy, row_out) in out.chunks_exact_mut(ow * 3).enumerate() {
+            let top = &rgb[2 * oy * w * 3..(2 * oy + 1) * w * 3];
+            let bottom = &rgb[(2 * oy + 1) * w * 3..(2 * oy + 2) * w * 3];
+            for (ox, px) in row_out.chunks_exact_mut(3).enumerate() {
+                let (a, b) = (&top[6 * ox..6 * ox + 6], &bottom[6 * ox..6 * ox + 6]);
+                for c in 0..3 {
+                    let sum = a[c] as u32 + a[3 + c] as u32 + b[c] as u32 + b[3 + c] as u32;
+                    px[c] = ((sum + n / 2) / n) as u8;
+                }
+            }
+        }
+        return out;
+    }
     for oy in 0..oh {
         for ox in 0..ow {
             for c in 0..3 {
@@ -565,6 +581,20 @@ mod tests {
     fn downsampling_averages_blocks() {
         let big = [0, 0, 0, 255, 255, 255, 255, 255, 255, 255, 255, 255];
         assert_eq!(downsample(&big, 2, 2, 2), vec![191, 191, 191]);
+        // The k = 2 path against the block means formed by hand on a 4 × 2 image.
+        let img: Vec<u8> = (0..4 * 2 * 3).map(|i| (i * 37 % 256) as u8).collect();
+        let fast = downsample(&img, 4, 2, 2);
+        let by_hand: Vec<u8> = (0..2)
+            .flat_map(|ox| {
+                let img = &img;
+                (0..3).map(move |c| {
+                    let at = |x: usize, y: usize| img[(y * 4 + x) * 3 + c] as u32;
+                    let sum = at(2 * ox, 0) + at(2 * ox + 1, 0) + at(2 * ox, 1) + at(2 * ox + 1, 1);
+                    ((sum + 2) / 4) as u8
+                })
+            })
+            .collect();
+        assert_eq!(fast, by_hand);
     }
 
     #[test]
