@@ -7,6 +7,7 @@
 //! files of a report directory are flushed together, all at once, just before the directory is
 //! swapped in (one journal commit instead of one per file).
 
+pub mod cycle;
 pub mod frf_report;
 pub mod markdown;
 pub mod plot;

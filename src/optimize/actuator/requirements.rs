@@ -390,6 +390,7 @@ impl Requirements {
                 },
                 wing: t.wing.clone(),
                 drive: t.drive.clone(),
+                aerodynamics: None,
             }),
         }
     }
