@@ -597,29 +597,37 @@ fn benchmark_out_writes_the_front() {
 #[test]
 fn every_argument_has_help_text() {
     for command in [
-        "analyze", "compare", "sweep", "optimize", "export", "schema",
+        "analyze", "static", "buckle", "frf", "cycle", "compare", "sweep", "optimize", "export",
+        "schema",
     ] {
         let out = flapmodal(&[command, "--help"]);
         assert!(out.status.success(), "{command}: {}", stderr(&out));
         let text = String::from_utf8_lossy(&out.stdout);
+        let lines: Vec<&str> = text.lines().collect();
         let mut in_list = false;
         let mut seen = 0;
-        for line in text.lines() {
-            if line == "Arguments:" || line == "Options:" {
+        for (i, line) in lines.iter().enumerate() {
+            if *line == "Arguments:" || *line == "Options:" {
                 in_list = true;
                 continue;
             }
             if !line.starts_with(' ') {
                 in_list = false;
             }
-            // An entry starts with its name (`-s`, `--long`, `<VALUE>`, `[VALUE]`); a
-            // continuation of a long help text is indented plain text.
+            // An entry starts with its name (`-s`, `--long`, `<VALUE>`, `[VALUE]`); its help
+            // follows on the same line after two spaces, or (clap's layout when some help is
+            // long) on the next line, indented deeper than the entry.
+            let indent = line.len() - line.trim_start().len();
             let entry = Some(line.trim_start()).filter(|l| l.starts_with(['-', '<', '[']));
             if let (true, Some(entry)) = (in_list, entry) {
                 seen += 1;
-                let help = entry.split_once("  ").map(|(_, h)| h.trim());
+                let same_line = entry.split_once("  ").map(|(_, h)| h.trim());
+                let next_line = lines.get(i + 1).filter(|next| {
+                    let next_indent = next.len() - next.trim_start().len();
+                    next_indent > indent && !next.trim().is_empty()
+                });
                 assert!(
-                    help.is_some_and(|h| !h.is_empty()),
+                    same_line.is_some_and(|h| !h.is_empty()) || next_line.is_some(),
                     "{command}: no help for {entry:?}\n{text}"
                 );
             }

@@ -249,7 +249,9 @@ fn reactions_balance_gravity_on_every_shipped_case() {
     for entry in std::fs::read_dir("cases").unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        if path.extension().and_then(|e| e.to_str()) != Some("json") || name == "requirements.json"
+        // Requirements files (requirements*.json) are not designs.
+        if path.extension().and_then(|e| e.to_str()) != Some("json")
+            || name.starts_with("requirements")
         {
             continue;
         }

@@ -553,10 +553,13 @@ fn analyze_on(
         );
     }
     if let ExcitationKind::BaseRotation { point, .. } = kind {
-        let supported = design.supports.iter().any(|s| match s.at {
-            crate::design::NodeSelector::Point(p) => p == point,
-            crate::design::NodeSelector::Line([a, b]) => a == point || b == point,
+        let supported = design.supports.iter().any(|s| match &s.at {
+            crate::design::NodeSelector::Point(p) => *p == point,
+            crate::design::NodeSelector::Line([a, b]) => *a == point || *b == point,
             crate::design::NodeSelector::All => true,
+            // A group's nodes are known only after meshing; a point that coincides with one of
+            // them merges with it, so no warning is given.
+            crate::design::NodeSelector::Group(_) => true,
         });
         if !supported {
             warnings.push(format!(
