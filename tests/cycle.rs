@@ -224,10 +224,13 @@ fn transient_integration_reaches_the_shooting_state() {
     assert!(tr.periodicity_error < 1e-4);
 }
 
+/// An edit of a design's JSON.
+type Edit = Box<dyn Fn(&mut Value)>;
+
 /// Bad input: each an input error (exit 2) naming its key.
 #[test]
 fn bad_input_names_the_key() {
-    let cases: Vec<(Box<dyn Fn(&mut Value)>, &str)> = vec![
+    let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|v| v["actuator"]["drive"]["stiffness"] = "free".into()),
             "actuator.drive.stiffness",

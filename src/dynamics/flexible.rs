@@ -488,7 +488,8 @@ impl FlexibleModel {
         let mut basis: Vec<DVector<f64>> = Vec::new();
         for v in cand {
             let norm0 = mdot(&v, &v).sqrt();
-            if !(norm0 > 0.0) {
+            // A zero or NaN norm (a candidate with no mass) is skipped.
+            if norm0.is_nan() || norm0 <= 0.0 {
                 continue;
             }
             let mut w = v / norm0;
