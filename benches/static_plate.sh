@@ -27,11 +27,10 @@ while [ $# -gt 0 ]; do
         *) echo "unknown option $1" >&2; exit 2 ;;
     esac
 done
-echo "load average at the end: $(uptime | sed 's/.*load average: //')"
+echo "load average at the start: $(uptime | sed 's/.*load average: //')"
 for tool in /usr/bin/time ccx python3; do
     command -v "$tool" >/dev/null || { echo "missing $tool (apt-get install -y time calculix-ccx python3)" >&2; exit 2; }
 done
-echo "load average at the end: $(uptime | sed 's/.*load average: //')"
 cargo build --release --manifest-path "$root/Cargo.toml"
 bin="$target/release/flapmodal"
 work="$target/static-bench"
