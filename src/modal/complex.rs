@@ -23,9 +23,10 @@
 //! lowest. `complex_residual` is the normwise backward error of the root in the full reduced model,
 //! `‖P(λ)ψ‖ / ((|λ|²‖M‖₁ + |λ|‖C‖₁ + ‖K + iK_η‖₁)‖ψ‖)` (Tisseur 2000). The real-mode
 //! quantities of a complex mode (participation, effective mass, largest displacement, strain
-//! energy shares, mechanism or elastic) are those of its paired undamped mode; its shape in the
-//! reports is its best real approximation, `Re(e^{−iθ}ψ)` with `θ = ½ arg(ψᵀMψ)`,
-//! mass-normalised.
+//! energy shares, mechanism or elastic) are those of its paired undamped mode; its real shape
+//! ([`super::ModalAnalysis::shapes`]) is its best real approximation, `Re(e^{−iθ}ψ)` with
+//! `θ = ½ arg(ψᵀMψ)`, mass-normalised, while the reports (VTU, figures, `complex_shapes.csv`,
+//! `modal.json`) carry the complex shape itself ([`ComplexShape`]).
 //!
 //! **Methods.** [`ComplexMethod::Dense`]: the dense quadratic problem on all reduced DOFs
 //! ([`crate::solve::quadratic`]), exact to round-off, the automatic choice for models up to

@@ -4,8 +4,10 @@
 //!
 //! Model: the closed-form mechanism of [`crate::mechanism`] — rigid four-bar (Norton, *Design of
 //! Machinery*) with Howell's fixed–pinned PRBM segment at D (*Compliant Mechanisms*, 2001),
-//! unstressed in the middle of the rocker swing (the [`MechanismReport`] default). No finite
-//! elements enter the search; the structural template only dresses the winners as design files.
+//! unstressed in the middle of the rocker swing (the [`MechanismReport`] default). Without a
+//! `structural` section no finite elements enter the search and the structural template only
+//! dresses the winners as design files; with one, every candidate's finite-element model is
+//! evaluated in the loop ([`structural`], [`evaluate`]).
 //!
 //! Decision variables `x = [a/d, b/d, c/d, L]`: crank, coupler and rocker lengths over the ground
 //! length `d` (fixed by the requirements) and the segment length `L` in m, each within the box of

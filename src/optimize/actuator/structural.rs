@@ -8,8 +8,8 @@
 //! - `frequency_hz` of tracked mode `mode` (1-based), Hz;
 //! - `damping_ratio` of tracked mode `mode`: the Rayleigh ratio ζ = α/(2ω) + βω/2 of the
 //!   template's damping (fraction of critical);
-//! - `resonance_margin`: min over the tracked modes 1…M (M = the modes computed, or only
-//!   `mode` when given) and the harmonics n = 1…`harmonics` of |f − n·f_flap| / (n·f_flap),
+//! - `resonance_margin`: min over the tracked modes 1…3 ([`super::evaluate::RESONANCE_MODES`];
+//!   only `mode` when given) and the harmonics n = 1…`harmonics` of |f − n·f_flap| / (n·f_flap),
 //!   relative to the harmonic — the definition of [`crate::modal::resonance`]; over the
 //!   stroke also 0 when a tracked frequency passes through n·f_flap between two neighbouring
 //!   crank angles (as `sweep` reports it);
