@@ -79,7 +79,8 @@ enum Command {
         timings: bool,
     },
     /// Write the meshed design (an actuator expanded first) as a CalculiX 2.20 input deck
-    /// with a *FREQUENCY step (or *STATIC with --step static), for `ccx -i NAME`.
+    /// with a *FREQUENCY step (or *STATIC, *BUCKLE or *STEADY STATE DYNAMICS with --step), for
+    /// `ccx -i NAME`.
     Export(export::ExportOptions),
     /// Linear buckling (K + λ K_σ) φ = 0 of the design's loads (or, without loads, of its
     /// explicit prestress): the smallest positive load factors; writes DIR/buckle-<name>/.
