@@ -231,6 +231,11 @@ pub struct ModalResult {
     /// How complex modes were computed ("full", "projection (…)"); absent for real modes.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub complex_modes: Option<String>,
+    /// The non-proportional damping sources by key path (loss factors, dashpots, joint
+    /// dampers, component modal damping; `design::damping::non_proportional_sources`); absent
+    /// when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub damping_sources: Vec<String>,
     /// Solver that ran: "dense" or "sparse".
     pub solver: String,
     /// Sturm-sequence check of the sparse solver.
@@ -674,6 +679,7 @@ pub fn analyze_named(
         total_mass,
         rayleigh,
         complex_modes: complex_method,
+        damping_sources: crate::design::damping::non_proportional_sources(design),
         solver: solver.to_string(),
         sturm_check: solution.sturm_check,
         rotation_axes: participation::RotationAxes {

@@ -91,14 +91,7 @@ fn design_summary(s: &mut String, r: &ModalResult) {
         SturmCheck::Failed => "FAILED",
         SturmCheck::NotApplicable => "not applicable",
     };
-    let damping = match &r.rayleigh {
-        Some(c) => format!(
-            "Rayleigh, α = {} 1/s, β = {} s",
-            significant(c.alpha, 4),
-            significant(c.beta, 4)
-        ),
-        None => "undamped".into(),
-    };
+    let damping = super::damping_summary(r);
     let _ = writeln!(s, "## Design summary\n");
     let _ = writeln!(s, "| Quantity | Value |\n|---|---|");
     let _ = writeln!(s, "| Independent DOFs | {} |", r.dofs);

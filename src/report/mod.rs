@@ -340,19 +340,7 @@ pub fn modes_table(result: &ModalResult) -> String {
         significant(result.total_mass, 5),
         result.solver
     );
-    match &result.rayleigh {
-        Some(r) => {
-            let _ = writeln!(
-                s,
-                "Rayleigh damping: alpha = {} 1/s, beta = {} s",
-                significant(r.alpha, 5),
-                significant(r.beta, 5)
-            );
-        }
-        None => {
-            let _ = writeln!(s, "undamped");
-        }
-    }
+    let _ = writeln!(s, "{}", damping_summary(result));
     let axes = &result.rotation_axes;
     let _ = writeln!(
         s,
@@ -818,6 +806,35 @@ pub fn sweep_table(sw: &Sweep) -> String {
         sw.harmonics_hz.len()
     );
     s
+}
+
+/// One line naming the damping of a modal result: Rayleigh coefficients, the non-proportional
+/// sources and how their complex modes were solved, or "undamped".
+pub(crate) fn damping_summary(result: &crate::modal::ModalResult) -> String {
+    let mut parts = Vec::new();
+    if let Some(r) = &result.rayleigh {
+        parts.push(format!(
+            "Rayleigh damping: alpha = {} 1/s, beta = {} s",
+            markdown::significant(r.alpha, 5),
+            markdown::significant(r.beta, 5)
+        ));
+    }
+    if !result.damping_sources.is_empty() {
+        let method = result
+            .complex_modes
+            .as_deref()
+            .map(|m| format!(", complex modes by {m}"))
+            .unwrap_or_default();
+        parts.push(format!(
+            "non-proportional damping: {}{method}",
+            result.damping_sources.join(", ")
+        ));
+    }
+    if parts.is_empty() {
+        "undamped".to_string()
+    } else {
+        parts.join("; ")
+    }
 }
 
 #[cfg(test)]
