@@ -4,6 +4,8 @@
 use std::path::PathBuf;
 
 use crate::design::Design;
+use crate::dynamics::compare::{compare_cycles, CycleComparison};
+use crate::dynamics::{self, CycleOptions};
 use crate::error::Error;
 use crate::modal::compare::Comparison;
 use crate::modal::{self, AnalysisOptions};
@@ -21,6 +23,10 @@ pub struct CompareOptions {
     /// Number of modes (overrides the designs' `modes`).
     #[arg(long)]
     pub modes: Option<usize>,
+    /// Also run both designs' flapping cycles (`cycle` with its defaults) and compare their
+    /// output angular velocity, deformation, drive torque and wing CoM path.
+    #[arg(long)]
+    pub cycle: bool,
     /// Report directory (the report goes to DIR/compare-<A>-<B>/, with A and B the designs'
     /// names).
     #[arg(long, value_name = "DIR", default_value = super::DEFAULT_REPORT_DIR)]
@@ -34,6 +40,7 @@ impl CompareOptions {
             a,
             b,
             modes: None,
+            cycle: false,
             out: super::default_report_dir(),
         }
     }
@@ -43,6 +50,8 @@ impl CompareOptions {
 #[derive(Debug, Clone)]
 pub struct CompareRun {
     pub comparison: Comparison,
+    /// The flapping cycles compared (`--cycle`).
+    pub cycle: Option<CycleComparison>,
     /// The report folder written.
     pub report_dir: PathBuf,
 }
@@ -53,18 +62,35 @@ impl CompareRun {
         &self.comparison.warnings
     }
 
-    /// The `--json` output.
+    /// The `--json` output: the modal comparison, with a `cycle` object under `--cycle`.
     pub fn json(&self) -> String {
-        report::to_json(&self.comparison)
+        report::to_json(&self.json_value())
+    }
+
+    fn json_value(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(&self.comparison).expect("reports serialise");
+        if let (Some(c), Some(map)) = (&self.cycle, v.as_object_mut()) {
+            map.insert(
+                "cycle".into(),
+                serde_json::to_value(c).expect("reports serialise"),
+            );
+        }
+        v
+    }
+
+    /// The Markdown of the comparison (modal tables, then the cycle table under `--cycle`).
+    fn markdown(&self) -> String {
+        let mut s = report::comparison_markdown(&self.comparison);
+        if let Some(c) = &self.cycle {
+            s.push('\n');
+            s.push_str(&c.markdown());
+        }
+        s
     }
 
     /// The terminal text: the comparison tables and the report folder.
     pub fn table(&self) -> String {
-        format!(
-            "{}report: {}\n",
-            report::comparison_markdown(&self.comparison),
-            self.report_dir.display()
-        )
+        format!("{}report: {}\n", self.markdown(), self.report_dir.display())
     }
 }
 
@@ -86,10 +112,26 @@ pub fn compare(options: &CompareOptions) -> Result<CompareRun, Error> {
     );
     let (ra, rb) = (ra?, rb?);
     let cmp = modal::compare::compare(&ra, &rb);
+    let cycle = if options.cycle {
+        let cycle_options = CycleOptions::default();
+        let (ca, cb) = rayon::join(
+            || dynamics::cycle(&da, &name_a, &cycle_options),
+            || dynamics::cycle(&db, &name_b, &cycle_options),
+        );
+        Some(compare_cycles(&ca?.result, &cb?.result))
+    } else {
+        None
+    };
+    let run = CompareRun {
+        comparison: cmp,
+        cycle,
+        report_dir: PathBuf::new(),
+    };
+    let cmp = &run.comparison;
     let dir_name = format!("compare-{}-{}", ra.result.name, rb.result.name);
     let report_dir =
         report::write_owned_report_dir(&options.out, &dir_name, "compare.json", |dir| {
-            report::write_atomic(&dir.join("compare.json"), report::to_json(&cmp).as_bytes())?;
+            report::write_atomic(&dir.join("compare.json"), run.json().as_bytes())?;
             if !cmp.mac_matrix.is_empty() {
                 let labels = |n: usize| (1..=n).map(|i| i.to_string()).collect::<Vec<_>>();
                 report::plot::heatmap(
@@ -101,13 +143,7 @@ pub fn compare(options: &CompareOptions) -> Result<CompareRun, Error> {
                     &format!("MAC: {} (rows) vs {} (columns)", cmp.a, cmp.b),
                 )?;
             }
-            report::write_atomic(
-                &dir.join("compare.md"),
-                report::comparison_markdown(&cmp).as_bytes(),
-            )
+            report::write_atomic(&dir.join("compare.md"), run.markdown().as_bytes())
         })?;
-    Ok(CompareRun {
-        comparison: cmp,
-        report_dir,
-    })
+    Ok(CompareRun { report_dir, ..run })
 }

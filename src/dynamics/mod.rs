@@ -26,6 +26,7 @@
 //! Taylor (1977) for the α-family (here α = 0: the average-acceleration rule).
 
 pub mod aerodynamics;
+pub mod compare;
 pub mod flexible;
 pub mod model;
 pub mod rigid;

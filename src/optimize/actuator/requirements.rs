@@ -391,6 +391,7 @@ impl Requirements {
                 wing: t.wing.clone(),
                 drive: t.drive.clone(),
                 aerodynamics: None,
+                payloads: Vec::new(),
             }),
         }
     }
