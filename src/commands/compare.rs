@@ -111,14 +111,19 @@ pub fn compare(options: &CompareOptions) -> Result<CompareRun, Error> {
         || modal::analyze_design(&db, &name_b, &analysis_options),
     );
     let (ra, rb) = (ra?, rb?);
-    let cmp = modal::compare::compare(&ra, &rb);
+    let mut cmp = modal::compare::compare(&ra, &rb);
     let cycle = if options.cycle {
         let cycle_options = CycleOptions::default();
         let (ca, cb) = rayon::join(
             || dynamics::cycle(&da, &name_a, &cycle_options),
             || dynamics::cycle(&db, &name_b, &cycle_options),
         );
-        Some(compare_cycles(&ca?.result, &cb?.result))
+        let (ca, cb) = (ca?, cb?);
+        for (file, r) in [(&name_a, &ca.result), (&name_b, &cb.result)] {
+            cmp.warnings
+                .extend(r.warnings.iter().map(|w| format!("{file}: cycle: {w}")));
+        }
+        Some(compare_cycles(&ca.result, &cb.result))
     } else {
         None
     };
