@@ -227,7 +227,8 @@ fn transient_integration_reaches_the_shooting_state() {
 /// Bad input: each an input error (exit 2) naming its key.
 #[test]
 fn bad_input_names_the_key() {
-    let cases: Vec<(Box<dyn Fn(&mut Value)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut Value)>;
+    let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|v| v["actuator"]["drive"]["stiffness"] = "free".into()),
             "actuator.drive.stiffness",
@@ -573,7 +574,7 @@ fn bad_payloads_name_the_key() {
         v["actuator"]["payloads"] = serde_json::json!([payload]);
         let err = match Design::from_json_str(&v.to_string(), "bad.json") {
             Err(e) => e,
-            Ok(d) => d.expand_actuator("bad.json").err().expect("an error"),
+            Ok(d) => d.expand_actuator("bad.json").expect_err("an error"),
         };
         assert!(err.is_input_error(), "{key}: {err}");
         assert!(err.to_string().contains(key), "{key}: {err}");
