@@ -700,7 +700,7 @@ impl Writer<'_> {
         }
         if !boundary.is_empty() {
             let _ = writeln!(w, "*BOUNDARY");
-            w.push_str(&boundary);
+            w.push_str(boundary);
         }
     }
 
@@ -721,8 +721,8 @@ impl Writer<'_> {
             shell_sets,
         } = sets;
         let deck = || loads::Deck {
-            beam_midside: &beam_midside,
-            structural: &structural,
+            beam_midside,
+            structural,
             beam_sets: beam_sets
                 .iter()
                 .map(|(name, line, _, _)| (name.as_str(), *line))
