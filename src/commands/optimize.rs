@@ -535,6 +535,26 @@ fn actuator_table(run: &ActuatorRun) -> String {
             let _ = writeln!(s, "  {name}: {}", values.join(" "));
         }
     }
+    if let Some(v) = &optimization.cycle_verification {
+        let _ = writeln!(
+            s,
+            "cycle quantities re-analysed at full resolution on {} front designs ({:.3} s per design in the search, {:.3} s at full resolution); dropped: {} infeasible, {} dominated",
+            v.designs,
+            v.search_seconds_per_design,
+            v.full_seconds_per_design,
+            v.dropped_infeasible,
+            v.dropped_dominated
+        );
+        for e in &v.errors {
+            let _ = writeln!(
+                s,
+                "  search error of {}: max {:.2} %, mean {:.2} %",
+                e.quantity,
+                100.0 * e.max_relative_error,
+                100.0 * e.mean_relative_error
+            );
+        }
+    }
     if let Some(summary) = &run.front_modal {
         let _ = writeln!(s);
         let _ = writeln!(

@@ -10,10 +10,26 @@
 //! thread count). Warm starts from a design's parent are not used for that reason. Modes are
 //! tracked between neighbouring angles by the greedy MAC matching `sweep` uses, in each
 //! angle's wing frame ([`crate::modal::wing_frame`]).
+//!
+//! Cycle quantities come from the flapping-cycle analysis of the design
+//! ([`crate::dynamics::cycle`], what the `cycle` command runs) at two resolutions:
+//! - **search** ([`Resolution::Search`]), every design the search evaluates: the coarse
+//!   settings of `structural.cycle` ([`CycleSearchSettings`]: by default 72 steps per period,
+//!   12 crank-angle models, a Ritz basis from 6 quasi-static angles and 6 modes at 2 angles,
+//!   one period after the shooting solve, optionally a coarser wing mesh);
+//! - **full** ([`Resolution::Full`]), the final front: the `cycle` command's defaults on the
+//!   design as written to disk, so a front design's cycle values are exactly what `cycle`
+//!   reports for its design file.
+//!
+//! The cycle analysis is deterministic (its parallel loops collect in order), so the search
+//! stays reproducible from its seed for any thread count. Results are cached per design
+//! vector: NSGA-II's offspring often repeat a parent (no crossover, no mutation), and the
+//! front assembly re-evaluates its candidates.
 
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
-use super::structural::{Over, Quantity, StructuralPlan, Term};
+use super::structural::{CycleSearchSettings, Over, Quantity, StructuralPlan, Term};
 use super::Requirements;
 use crate::error::Error;
 use crate::mechanism::synthesize_crank_rocker;
@@ -37,6 +53,46 @@ pub struct TrackedModes {
     pub mode: Vec<Vec<usize>>,
 }
 
+/// The resolution of a cycle analysis (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Resolution {
+    /// The coarse settings of `structural.cycle`, inside the search.
+    Search,
+    /// The `cycle` command's defaults on the design as written, for the final front.
+    Full,
+}
+
+/// The whole-cycle quantities of one design's flexible response.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleQuantities {
+    /// Largest elastic displacement of any node, m.
+    pub max_deformation_m: f64,
+    /// Peak drive torque, N·m.
+    pub peak_drive_torque_nm: f64,
+    /// Standard deviation of the output angular velocity, °/s.
+    pub angular_velocity_std_deg_s: f64,
+    /// Wall time of the analysis, s.
+    pub seconds: f64,
+}
+
+impl CycleQuantities {
+    /// The value of cycle quantity `q`.
+    pub fn value(&self, q: Quantity) -> f64 {
+        match q {
+            Quantity::MaxDeformation => self.max_deformation_m,
+            Quantity::PeakDriveTorque => self.peak_drive_torque_nm,
+            Quantity::AngularVelocityStd => self.angular_velocity_std_deg_s,
+            _ => f64::NAN,
+        }
+    }
+}
+
+type Key = [u64; 4];
+
+fn key(x: [f64; 4]) -> Key {
+    x.map(f64::to_bits)
+}
+
 /// The structural side of the actuator problem.
 pub struct StructuralEvaluator {
     requirements: Requirements,
@@ -44,6 +100,8 @@ pub struct StructuralEvaluator {
     plan: StructuralPlan,
     fast: FastModal,
     rayleigh: Option<RayleighCoefficients>,
+    modal_cache: Mutex<HashMap<Key, Arc<TrackedModes>>>,
+    cycle_cache: Mutex<HashMap<(Key, Resolution), CycleQuantities>>,
 }
 
 impl std::fmt::Debug for StructuralEvaluator {
@@ -94,13 +152,111 @@ impl StructuralEvaluator {
             .expect("requirements designs are actuators");
         let fast = FastModal::new(&expanded.design, file, plan.modes)?;
         let rayleigh = crate::modal::rayleigh_coefficients(reference.damping.as_ref());
-        Ok(Self {
+        let evaluator = Self {
             requirements: requirements.clone(),
             file: file.to_string(),
             plan,
             fast,
             rayleigh,
-        })
+            modal_cache: Mutex::new(HashMap::new()),
+            cycle_cache: Mutex::new(HashMap::new()),
+        };
+        if evaluator.has_cycle_terms() {
+            // The template must suit the cycle analysis, and the search's wing mesh must
+            // expand: errors re-rooted at the requirements' keys.
+            let reroot = |e: Error, from: &str, to: &str| match e {
+                Error::Invalid {
+                    file,
+                    path,
+                    message,
+                } if path.starts_with(from) => Error::Invalid {
+                    file,
+                    path: format!("{to}{}", &path[from.len()..]),
+                    message,
+                },
+                other => other,
+            };
+            crate::dynamics::model::check_cycle_actuator(&reference, file)
+                .map_err(|e| reroot(e, "actuator.", "template."))?;
+            let coarse = evaluator.cycle_design(x, Resolution::Search, "reference");
+            coarse
+                .expand_actuator(file)
+                .map_err(|e| reroot(e, "actuator.wing.elements", "structural.cycle.wing_elements"))
+                .map_err(|e| reroot(e, "actuator.wing.battens", "structural.cycle.wing_elements"))?;
+        }
+        Ok(evaluator)
+    }
+
+    /// Mean wall time of the search-resolution cycle analyses run so far, s (0 without any).
+    pub fn mean_search_cycle_seconds(&self) -> f64 {
+        let cache = self.cycle_cache.lock().expect("cache");
+        let times: Vec<f64> = cache
+            .iter()
+            .filter(|((_, r), _)| *r == Resolution::Search)
+            .map(|(_, q)| q.seconds)
+            .collect();
+        if times.is_empty() {
+            0.0
+        } else {
+            times.iter().sum::<f64>() / times.len() as f64
+        }
+    }
+
+    /// Whether the plan has a cycle quantity.
+    pub fn has_cycle_terms(&self) -> bool {
+        self.plan.terms.iter().any(|t| t.quantity.is_cycle())
+    }
+
+    /// The design the cycle analysis of `x` runs on at `resolution`: the requirements' design
+    /// (named `name`), with the search's wing mesh at [`Resolution::Search`].
+    pub fn cycle_design(&self, x: [f64; 4], resolution: Resolution, name: &str) -> crate::design::Design {
+        let mut design = self.requirements.design_for(x, name);
+        if resolution == Resolution::Search {
+            if let (Some(a), Some(e)) = (design.actuator.as_mut(), self.plan.cycle.wing_elements) {
+                a.wing.elements = e;
+            }
+        }
+        design
+    }
+
+    /// The cycle analysis options at `resolution`.
+    pub fn cycle_options(&self, resolution: Resolution) -> crate::dynamics::CycleOptions {
+        match resolution {
+            Resolution::Search => self.plan.cycle.cycle_options(),
+            Resolution::Full => crate::dynamics::CycleOptions::default(),
+        }
+    }
+
+    /// The search's cycle settings.
+    pub fn cycle_settings(&self) -> &CycleSearchSettings {
+        &self.plan.cycle
+    }
+
+    /// The whole-cycle quantities of design `x` at `resolution` (cached).
+    pub fn cycle_quantities(&self, x: [f64; 4], resolution: Resolution) -> Result<CycleQuantities, String> {
+        let k = (key(x), resolution);
+        if let Some(c) = self.cycle_cache.lock().expect("cache").get(&k) {
+            return Ok(*c);
+        }
+        let clock = std::time::Instant::now();
+        let design = self.cycle_design(x, resolution, &self.requirements.name);
+        let analysis = crate::dynamics::cycle(&design, &self.file, &self.cycle_options(resolution))
+            .map_err(|e| e.to_string())?;
+        let flexible = &analysis.result.flexible;
+        let q = CycleQuantities {
+            max_deformation_m: flexible.max_deformation_m,
+            peak_drive_torque_nm: flexible.motion.peak_drive_torque_nm,
+            angular_velocity_std_deg_s: flexible.motion.output_angular_velocity_std_deg_s,
+            seconds: clock.elapsed().as_secs_f64(),
+        };
+        if ![q.max_deformation_m, q.peak_drive_torque_nm, q.angular_velocity_std_deg_s]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Err("the cycle analysis gave a non-finite quantity".into());
+        }
+        self.cycle_cache.lock().expect("cache").insert(k, q);
+        Ok(q)
     }
 
     /// The resolved plan.
@@ -189,21 +345,51 @@ impl StructuralEvaluator {
     }
 
     /// The value of every term of the plan for design `x` whose closed-form bending stress
-    /// bound is `bending_stress` (Pa). `Err` when the model cannot be analysed.
-    pub fn values(&self, x: [f64; 4], bending_stress: f64) -> Result<Vec<f64>, String> {
-        let modal = self.plan.terms.iter().any(|t| t.quantity.is_modal());
-        let tracked = if modal {
-            Some(self.tracked_modes(x)?)
+    /// bound is `bending_stress` (Pa), cycle quantities at `resolution`. `Err` when the model
+    /// cannot be analysed.
+    pub fn values(
+        &self,
+        x: [f64; 4],
+        bending_stress: f64,
+        resolution: Resolution,
+    ) -> Result<Vec<f64>, String> {
+        self.values_of(x, bending_stress, resolution, &vec![true; self.plan.terms.len()])
+    }
+
+    /// As [`Self::values`] for the terms with `needed[i]` only (NaN for the others): no modal
+    /// or cycle analysis runs unless a needed term asks for it.
+    pub fn values_of(
+        &self,
+        x: [f64; 4],
+        bending_stress: f64,
+        resolution: Resolution,
+        needed: &[bool],
+    ) -> Result<Vec<f64>, String> {
+        let terms = &self.plan.terms;
+        let wants = |f: fn(Quantity) -> bool| {
+            terms
+                .iter()
+                .zip(needed)
+                .any(|(t, &n)| n && f(t.quantity))
+        };
+        let tracked = if wants(Quantity::is_modal) {
+            Some(self.cached_tracked_modes(x)?)
+        } else {
+            None
+        };
+        let cycle = if wants(Quantity::is_cycle) {
+            Some(self.cycle_quantities(x, resolution)?)
         } else {
             None
         };
         let f_flap = self.requirements.flapping_frequency_hz;
-        let values = self
-            .plan
-            .terms
+        let values = terms
             .iter()
-            .map(|t| match t.quantity {
+            .zip(needed)
+            .map(|(t, &n)| match t.quantity {
+                _ if !n => f64::NAN,
                 Quantity::MaxStress => bending_stress,
+                q if q.is_cycle() => cycle.as_ref().expect("cycle terms have a cycle").value(q),
                 _ => term_value(
                     t,
                     tracked.as_ref().expect("modal terms have modes"),
@@ -213,6 +399,18 @@ impl StructuralEvaluator {
             })
             .collect();
         Ok(values)
+    }
+
+    fn cached_tracked_modes(&self, x: [f64; 4]) -> Result<Arc<TrackedModes>, String> {
+        if let Some(t) = self.modal_cache.lock().expect("cache").get(&key(x)) {
+            return Ok(t.clone());
+        }
+        let t = Arc::new(self.tracked_modes(x)?);
+        self.modal_cache
+            .lock()
+            .expect("cache")
+            .insert(key(x), t.clone());
+        Ok(t)
     }
 }
 

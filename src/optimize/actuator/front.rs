@@ -52,8 +52,12 @@ pub struct FrontDesign {
     /// then the structural bounds).
     pub constraints: Vec<f64>,
     /// The value of every structural quantity of the requirements, in the order of
-    /// `structural_quantity_names` (Hz, fractions, Pa); empty without a `structural` section.
+    /// `structural_quantity_names` (Hz, fractions, Pa, m, N·m, °/s); empty without a
+    /// `structural` section. Cycle quantities at full resolution (the `cycle` command's).
     pub structural: Vec<f64>,
+    /// The same quantities as the search evaluated them (cycle quantities at the search's
+    /// coarse resolution; the modal ones equal `structural`).
+    pub structural_search: Vec<f64>,
     /// The full mechanism report (cycle analysis at the flapping frequency).
     pub mechanism: MechanismReport,
 }
@@ -103,6 +107,9 @@ pub struct ActuatorOptimization {
     pub compromise_index: usize,
     /// Hypervolume of the front against its stated reference point.
     pub hypervolume: Option<FrontHypervolume>,
+    /// The full-resolution check of the cycle quantities (with cycle quantities only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cycle_verification: Option<super::verify::FrontVerification>,
     /// How the baseline and the compromise were chosen.
     pub selection_rules: SelectionRules,
     /// Evaluations of both passes, and how many failed.
@@ -198,6 +205,11 @@ impl ActuatorOptimization {
         for name in &self.structural_quantity_names {
             let _ = write!(s, ",{name}");
         }
+        // Then the cycle quantities as the search's coarse analysis evaluated them.
+        let search = self.search_columns();
+        for &k in &search {
+            let _ = write!(s, ",{} (search)", self.structural_quantity_names[k]);
+        }
         s.push('\n');
         for (i, f) in self.front.iter().enumerate() {
             let role = match (i == self.baseline_index, i == self.compromise_index) {
@@ -233,9 +245,27 @@ impl ActuatorOptimization {
             for v in &f.structural {
                 let _ = write!(s, ",{v:.9e}");
             }
+            for &k in &search {
+                let _ = write!(s, ",{:.9e}", f.structural_search[k]);
+            }
             s.push('\n');
         }
         s
+    }
+
+    /// Indices of the structural quantities whose search values differ in kind from the final
+    /// ones (the cycle quantities, re-analysed at full resolution).
+    fn search_columns(&self) -> Vec<usize> {
+        match &self.cycle_verification {
+            None => Vec::new(),
+            Some(v) => self
+                .structural_quantity_names
+                .iter()
+                .enumerate()
+                .filter(|(_, n)| v.errors.iter().any(|e| &e.quantity == *n))
+                .map(|(k, _)| k)
+                .collect(),
+        }
     }
 
     /// The objective pairs `[f1, f2]` of the front (for plots).

@@ -88,6 +88,7 @@ mod problem;
 mod requirements;
 mod run;
 pub mod structural;
+mod verify;
 
 pub use diagnosis::{best_transmission_band, infeasibility_report, BandOptimum};
 pub use front::{
@@ -98,6 +99,7 @@ pub use knee::{compromise_programming_index, knee_index};
 pub use problem::{ActuatorProblem, CandidateMetrics, ObjectiveSet};
 pub use requirements::{ActuatorTemplate, DesignBounds, Requirements, SegmentTemplate};
 pub use run::{optimize_actuator, progress_steps};
+pub use verify::{FrontVerification, ResolutionError, FULL_RESOLUTION};
 
 /// Names of the two objectives, in order (both minimised).
 pub const OBJECTIVE_NAMES: [&str; 2] = ["transmission_deviation_deg", "peak_potential_energy_j"];

@@ -14,7 +14,7 @@ use crate::mechanism::{
 };
 use crate::optimize::{Evaluation, Problem};
 
-use super::evaluate::{StructuralEvaluator, StructuralHandle};
+use super::evaluate::{Resolution, StructuralEvaluator, StructuralHandle};
 use super::structural::BoundTerm;
 use std::sync::Arc;
 
@@ -373,7 +373,22 @@ impl ActuatorProblem {
             // constraint: the others rank by their geometric violation alone.
             if constraints.iter().all(|g| *g <= 0.0) {
                 let full = [x[0], x[1], x[2], x[3]];
-                let Ok(values) = handle.0.values(full, m.bending_stress_max) else {
+                // Only the terms this pass uses: the geometry-only baseline pass needs the
+                // bounds, not the structural objectives (nor their cycle analysis).
+                let mut needed = vec![false; plan.terms.len()];
+                for b in &plan.bounds {
+                    needed[b.term] = true;
+                }
+                if with_structural {
+                    for &(t, _) in &plan.objectives {
+                        needed[t] = true;
+                    }
+                }
+                let Ok(values) =
+                    handle
+                        .0
+                        .values_of(full, m.bending_stress_max, Resolution::Search, &needed)
+                else {
                     return Evaluation::failed(n_obj, n_con);
                 };
                 constraints.extend(

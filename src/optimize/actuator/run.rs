@@ -197,9 +197,15 @@ pub fn optimize_actuator(
             objectives: e.objectives.clone(),
             constraints: e.constraints.clone(),
             structural: structural_quantities(&problem, x),
+            structural_search: Vec::new(),
             mechanism,
         });
     }
+    for f in &mut front {
+        f.structural_search = f.structural.clone();
+    }
+    let mut warnings = requirements.warnings();
+    let cycle_verification = super::verify::verify_front(&problem, &mut front, file, &mut warnings)?;
     let objectives: Vec<Vec<f64>> = front.iter().map(|f| f.objectives.clone()).collect();
     let compromise_index = if problem.n_objectives() == 2 {
         let points: Vec<[f64; 2]> = objectives.iter().map(|o| [o[0], o[1]]).collect();
@@ -213,7 +219,7 @@ pub fn optimize_actuator(
         settings: settings.resolved(problem.variable_names().len()),
         variable_names: problem.variable_names(),
         hold_nominal: requirements.hold_nominal,
-        warnings: requirements.warnings(),
+        warnings,
         objective_names: objective_names(&problem),
         constraint_names: CONSTRAINT_NAMES
             .iter()
@@ -227,6 +233,7 @@ pub fn optimize_actuator(
         baseline_index: 0,
         compromise_index,
         hypervolume,
+        cycle_verification,
         selection_rules: SelectionRules {
             baseline: BASELINE_RULE,
             compromise: if problem.n_objectives() == 2 {
@@ -278,7 +285,7 @@ fn structural_quantities(problem: &ActuatorProblem, x: &[f64; 4]) -> Vec<f64> {
     let stress = problem
         .metrics(x)
         .map_or(f64::NAN, |m| m.bending_stress_max);
-    s.values(*x, stress)
+    s.values(*x, stress, super::evaluate::Resolution::Search)
         .unwrap_or_else(|_| vec![f64::NAN; s.plan().terms.len()])
 }
 

@@ -18,9 +18,15 @@
 //!   geometric `bending_stress` constraint uses), in Pa, bounded by
 //!   `max_fraction_of_allowable` × the part material's `allowable_stress`. Other parts would
 //!   need a static load case the requirements do not carry: an error names the key;
-//! - `max_deformation`, `peak_drive_torque`, `angular_velocity_std`: flapping-cycle
-//!   quantities; they need the flapping-cycle analysis, which the optimiser does not run
-//!   (an error says so, naming the key).
+//! - `max_deformation` (m), `peak_drive_torque` (N·m), `angular_velocity_std` (°/s, the unit
+//!   of `cycle`'s `output_angular_velocity_std_deg_s`): the flexible response of the
+//!   flapping-cycle analysis ([`crate::dynamics::cycle`], the `cycle` command) — the largest
+//!   elastic displacement of any node over the steady period, the peak of the drive torque
+//!   and the standard deviation of the output angular velocity. They cover the whole cycle
+//!   by definition (`over` does not apply to them; `mode`, `harmonics` and `part` are
+//!   refused). Inside the search they come from a coarse cycle analysis
+//!   ([`CycleSearchSettings`]); the final front is re-analysed at the `cycle` command's full
+//!   resolution and carries those values (see [`super::evaluate`]).
 //!
 //! `over`: `"design"` (default) evaluates at the template's crank angle; `"stroke"` at
 //! [`StructuralRequirements::stroke_angles`] crank angles evenly spread over one turn starting
@@ -56,12 +62,11 @@ pub enum Quantity {
     DampingRatio,
     /// Largest stress in part `part`, Pa.
     MaxStress,
-    /// Largest elastic deformation over the flapping cycle (needs the cycle analysis).
+    /// Largest elastic displacement of any node over the flapping cycle, m.
     MaxDeformation,
-    /// Peak drive torque over the flapping cycle (needs the cycle analysis).
+    /// Peak drive torque over the flapping cycle, N·m.
     PeakDriveTorque,
-    /// Standard deviation of the rocker's angular velocity over the cycle (needs the cycle
-    /// analysis).
+    /// Standard deviation of the output angular velocity over the flapping cycle, °/s.
     AngularVelocityStd,
 }
 
@@ -84,6 +89,14 @@ impl Quantity {
         matches!(
             self,
             Quantity::FrequencyHz | Quantity::ResonanceMargin | Quantity::DampingRatio
+        )
+    }
+
+    /// Computed by the flapping-cycle analysis.
+    pub fn is_cycle(self) -> bool {
+        matches!(
+            self,
+            Quantity::MaxDeformation | Quantity::PeakDriveTorque | Quantity::AngularVelocityStd
         )
     }
 }
@@ -156,6 +169,116 @@ fn default_stroke_angles() -> usize {
     DEFAULT_STROKE_ANGLES
 }
 
+/// Default time steps per period of the cycle analysis inside the search.
+pub const DEFAULT_SEARCH_STEPS_PER_PERIOD: usize = 72;
+/// Default crank-angle models of the cycle analysis inside the search.
+pub const DEFAULT_SEARCH_MODEL_ANGLES: usize = 12;
+/// Default quasi-static Ritz angles of the cycle analysis inside the search.
+pub const DEFAULT_SEARCH_BASIS_ANGLES: usize = 6;
+/// Default mode angles of the cycle analysis inside the search.
+pub const DEFAULT_SEARCH_MODE_ANGLES: usize = 2;
+/// Default modes per mode angle of the cycle analysis inside the search.
+pub const DEFAULT_SEARCH_MODES_PER_ANGLE: usize = 6;
+
+fn default_search_steps() -> usize {
+    DEFAULT_SEARCH_STEPS_PER_PERIOD
+}
+fn default_search_model_angles() -> usize {
+    DEFAULT_SEARCH_MODEL_ANGLES
+}
+fn default_search_basis_angles() -> usize {
+    DEFAULT_SEARCH_BASIS_ANGLES
+}
+fn default_search_mode_angles() -> usize {
+    DEFAULT_SEARCH_MODE_ANGLES
+}
+fn default_search_modes_per_angle() -> usize {
+    DEFAULT_SEARCH_MODES_PER_ANGLE
+}
+
+/// The resolution of the flapping-cycle analysis inside the search (`structural.cycle`): every
+/// key optional, the defaults the documented coarse setting. The final front is always
+/// re-analysed at the `cycle` command's own resolution (360 steps per period, 36 model
+/// angles, 12 basis and 4 mode angles of 8 modes, the template's wing mesh).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CycleSearchSettings {
+    /// Time steps per period (default 72; 8…3600).
+    #[serde(default = "default_search_steps")]
+    pub steps_per_period: usize,
+    /// Crank angles at which the FE model is assembled (default 12; 4…72).
+    #[serde(default = "default_search_model_angles")]
+    pub model_angles: usize,
+    /// Model angles whose quasi-static responses join the Ritz basis (default 6).
+    #[serde(default = "default_search_basis_angles")]
+    pub basis_angles: usize,
+    /// Model angles whose modes join the Ritz basis (default 2).
+    #[serde(default = "default_search_mode_angles")]
+    pub mode_angles: usize,
+    /// Modes per mode angle (default 6; 1…24).
+    #[serde(default = "default_search_modes_per_angle")]
+    pub modes_per_angle: usize,
+    /// Wing mesh divisions `[spanwise, chordwise]` inside the search (default: the template's);
+    /// the spanwise count must be a multiple of the battens' `count`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wing_elements: Option<[usize; 2]>,
+}
+
+impl Default for CycleSearchSettings {
+    fn default() -> Self {
+        Self {
+            steps_per_period: DEFAULT_SEARCH_STEPS_PER_PERIOD,
+            model_angles: DEFAULT_SEARCH_MODEL_ANGLES,
+            basis_angles: DEFAULT_SEARCH_BASIS_ANGLES,
+            mode_angles: DEFAULT_SEARCH_MODE_ANGLES,
+            modes_per_angle: DEFAULT_SEARCH_MODES_PER_ANGLE,
+            wing_elements: None,
+        }
+    }
+}
+
+impl CycleSearchSettings {
+    /// Checks the ranges; errors name `structural.cycle.<key>`.
+    pub fn validate(&self, file: &str) -> Result<(), Error> {
+        let check = |key: &str, v: usize, lo: usize, hi: usize| {
+            if (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    file,
+                    format!("structural.cycle.{key}"),
+                    format!("must lie in {lo}…{hi}, found {v}"),
+                ))
+            }
+        };
+        check("steps_per_period", self.steps_per_period, 8, 3600)?;
+        check("model_angles", self.model_angles, 4, 72)?;
+        check("basis_angles", self.basis_angles, 1, self.model_angles)?;
+        check("mode_angles", self.mode_angles, 1, self.model_angles)?;
+        check("modes_per_angle", self.modes_per_angle, 1, 24)?;
+        if let Some([span, chord]) = self.wing_elements {
+            check("wing_elements[0]", span, 1, 200)?;
+            check("wing_elements[1]", chord, 1, 100)?;
+        }
+        Ok(())
+    }
+
+    /// The options of [`crate::dynamics::cycle`] at this resolution (one period after the
+    /// shooting solve: the periodic state is exact, more periods only re-integrate it).
+    pub fn cycle_options(&self) -> crate::dynamics::CycleOptions {
+        let mut o = crate::dynamics::CycleOptions {
+            periods: 1,
+            steps_per_period: self.steps_per_period,
+            ..Default::default()
+        };
+        o.flexible.model_angles = self.model_angles;
+        o.flexible.basis_angles = self.basis_angles;
+        o.flexible.mode_angles = self.mode_angles;
+        o.flexible.modes_per_angle = self.modes_per_angle;
+        o
+    }
+}
+
 /// The optional `structural` section of the requirements.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -169,6 +292,9 @@ pub struct StructuralRequirements {
     /// Crank angles of `"over": "stroke"` (default 8, 45° apart; 2…72).
     #[serde(default = "default_stroke_angles")]
     pub stroke_angles: usize,
+    /// Resolution of the flapping-cycle analysis inside the search (cycle quantities only).
+    #[serde(default)]
+    pub cycle: CycleSearchSettings,
 }
 
 /// Largest number of structural objectives (NSGA-II's crowding distance degrades beyond
@@ -237,6 +363,8 @@ pub struct StructuralPlan {
     /// neighbour), at least 3.
     pub modes: usize,
     pub stroke_angles: usize,
+    /// The cycle analysis's resolution inside the search.
+    pub cycle: CycleSearchSettings,
 }
 
 impl StructuralRequirements {
@@ -274,7 +402,9 @@ impl StructuralRequirements {
             objectives: Vec::new(),
             modes: 3,
             stroke_angles: self.stroke_angles,
+            cycle: self.cycle.clone(),
         };
+        self.cycle.validate(file)?;
         let check_term = |path: &str,
                           quantity: Quantity,
                           mode: Option<usize>,
@@ -285,13 +415,21 @@ impl StructuralRequirements {
                 Quantity::MaxDeformation
                 | Quantity::PeakDriveTorque
                 | Quantity::AngularVelocityStd => {
-                    return Err(err(
-                        format!("{path}.quantity"),
-                        format!(
-                            "{} needs the flapping-cycle analysis, which the optimiser does not run; use the modal quantities (frequency_hz, resonance_margin, damping_ratio) or max_stress",
-                            quantity.name()
-                        ),
-                    ));
+                    for (key, given) in [
+                        ("mode", mode.is_some()),
+                        ("harmonics", harmonics.is_some()),
+                        ("part", part.is_some()),
+                    ] {
+                        if given {
+                            return Err(err(
+                                format!("{path}.{key}"),
+                                format!(
+                                    "{} is a whole-cycle quantity of the flapping-cycle analysis: it takes no {key}",
+                                    quantity.name()
+                                ),
+                            ));
+                        }
+                    }
                 }
                 Quantity::FrequencyHz | Quantity::DampingRatio => {
                     let Some(m) = mode else {
@@ -472,8 +610,12 @@ impl StructuralRequirements {
                         mode: c.mode,
                         harmonics: c.harmonics,
                         part: c.part.clone(),
-                        over: c.over,
-                        worst_is_min: sign < 0.0,
+                        over: if c.quantity.is_cycle() {
+                            Over::Design
+                        } else {
+                            c.over
+                        },
+                        worst_is_min: sign < 0.0 && !c.quantity.is_cycle(),
                     },
                 );
                 plan.bounds.push(BoundTerm {
@@ -487,7 +629,7 @@ impl StructuralRequirements {
         for (i, o) in self.objectives.iter().enumerate() {
             let path = format!("structural.objectives[{i}]");
             check_term(&path, o.quantity, o.mode, o.harmonics, &o.part)?;
-            let over = if o.quantity == Quantity::MaxStress {
+            let over = if o.quantity == Quantity::MaxStress || o.quantity.is_cycle() {
                 Over::Design
             } else {
                 o.over
@@ -500,7 +642,7 @@ impl StructuralRequirements {
                     harmonics: o.harmonics,
                     part: o.part.clone(),
                     over,
-                    worst_is_min: o.sense == Sense::Max,
+                    worst_is_min: o.sense == Sense::Max && !o.quantity.is_cycle(),
                 },
             );
             let sign = match o.sense {
