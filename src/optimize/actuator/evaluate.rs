@@ -14,9 +14,10 @@
 //! Cycle quantities come from the flapping-cycle analysis of the design
 //! ([`crate::dynamics::cycle`], what the `cycle` command runs) at two resolutions:
 //! - **search** ([`Resolution::Search`]), every design the search evaluates: the coarse
-//!   settings of `structural.cycle` ([`CycleSearchSettings`]: by default 72 steps per period,
-//!   12 crank-angle models, a Ritz basis from 6 quasi-static angles and 6 modes at 2 angles,
-//!   one period after the shooting solve, optionally a coarser wing mesh);
+//!   settings of `structural.cycle` ([`CycleSearchSettings`]: by default the `cycle` model with
+//!   72 steps per period and one period after the shooting solve, within
+//!   [`super::structural::SEARCH_ERROR`] of the full analysis; optionally fewer model angles,
+//!   a smaller basis or a coarser wing mesh);
 //! - **full** ([`Resolution::Full`]), the final front: the `cycle` command's defaults on the
 //!   design as written to disk, so a front design's cycle values are exactly what `cycle`
 //!   reports for its design file.

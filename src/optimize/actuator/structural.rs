@@ -169,16 +169,21 @@ fn default_stroke_angles() -> usize {
     DEFAULT_STROKE_ANGLES
 }
 
+/// The documented relative error of the default search resolution against the full one, for
+/// `max_deformation` and `peak_drive_torque` (measured ≤ 1.8 % on the family, stated as 2 %;
+/// the angular-velocity std is within 1e-4 of it).
+pub const SEARCH_ERROR: f64 = 0.02;
+
 /// Default time steps per period of the cycle analysis inside the search.
 pub const DEFAULT_SEARCH_STEPS_PER_PERIOD: usize = 72;
 /// Default crank-angle models of the cycle analysis inside the search.
-pub const DEFAULT_SEARCH_MODEL_ANGLES: usize = 12;
+pub const DEFAULT_SEARCH_MODEL_ANGLES: usize = 36;
 /// Default quasi-static Ritz angles of the cycle analysis inside the search.
-pub const DEFAULT_SEARCH_BASIS_ANGLES: usize = 6;
+pub const DEFAULT_SEARCH_BASIS_ANGLES: usize = 12;
 /// Default mode angles of the cycle analysis inside the search.
-pub const DEFAULT_SEARCH_MODE_ANGLES: usize = 2;
+pub const DEFAULT_SEARCH_MODE_ANGLES: usize = 4;
 /// Default modes per mode angle of the cycle analysis inside the search.
-pub const DEFAULT_SEARCH_MODES_PER_ANGLE: usize = 6;
+pub const DEFAULT_SEARCH_MODES_PER_ANGLE: usize = 8;
 
 fn default_search_steps() -> usize {
     DEFAULT_SEARCH_STEPS_PER_PERIOD
@@ -197,7 +202,14 @@ fn default_search_modes_per_angle() -> usize {
 }
 
 /// The resolution of the flapping-cycle analysis inside the search (`structural.cycle`): every
-/// key optional, the defaults the documented coarse setting. The final front is always
+/// key optional. The default is the `cycle` command's model (36 crank-angle models, the same
+/// Ritz basis, the template's wing) with 72 instead of 360 steps per period and one period
+/// after the shooting solve: measured on five designs of the K = 1.1, ψ = 50° family
+/// (benches/README.md), it changes the largest deformation and the peak drive torque by
+/// ≤ 1.8 % and the angular-velocity std by ≤ 0.01 % ([`SEARCH_ERROR`]). Coarser models were
+/// measured and are not defaults: 12 or 18 model angles, a basis of 6 quasi-static angles and
+/// 2 × 6 modes, or a 16 × 4 wing change the deformation by 20 % to orders of magnitude (the
+/// interpolated coefficients or the basis no longer carry the response). The final front is always
 /// re-analysed at the `cycle` command's own resolution (360 steps per period, 36 model
 /// angles, 12 basis and 4 mode angles of 8 modes, the template's wing mesh).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -206,16 +218,16 @@ pub struct CycleSearchSettings {
     /// Time steps per period (default 72; 8…3600).
     #[serde(default = "default_search_steps")]
     pub steps_per_period: usize,
-    /// Crank angles at which the FE model is assembled (default 12; 4…72).
+    /// Crank angles at which the FE model is assembled (default 36; 4…72).
     #[serde(default = "default_search_model_angles")]
     pub model_angles: usize,
-    /// Model angles whose quasi-static responses join the Ritz basis (default 6).
+    /// Model angles whose quasi-static responses join the Ritz basis (default 12).
     #[serde(default = "default_search_basis_angles")]
     pub basis_angles: usize,
-    /// Model angles whose modes join the Ritz basis (default 2).
+    /// Model angles whose modes join the Ritz basis (default 4).
     #[serde(default = "default_search_mode_angles")]
     pub mode_angles: usize,
-    /// Modes per mode angle (default 6; 1…24).
+    /// Modes per mode angle (default 8; 1…24).
     #[serde(default = "default_search_modes_per_angle")]
     pub modes_per_angle: usize,
     /// Wing mesh divisions `[spanwise, chordwise]` inside the search (default: the template's);
