@@ -4,6 +4,10 @@
 //! `frequency_hz` of mode 1 ≥ 40 Hz, maximised), on the machine's threads. Best of 3 for the
 //! per-design figures; prints a table; no assertions.
 //!
+//! Then the cycle path: one flapping-cycle analysis of a K = 1.1, ψ = 50° family design
+//! (cases/requirements-dynamics.json) at the search's resolution and at the `cycle`
+//! command's, on the machine's threads, best of 3.
+//!
 //! `cargo bench --bench optimize_dynamics` (`OPTIMIZE_BENCH_RUN=0` skips the 100 × 100 run)
 
 use flapmodal::design::Design;
@@ -83,6 +87,35 @@ fn main() {
         "| one-off set-up of the fast evaluation | {:.2} |",
         1e3 * t_setup
     );
+
+    {
+        use flapmodal::optimize::actuator::evaluate::{Resolution, StructuralEvaluator};
+        let mut v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string("cases/requirements-dynamics.json").unwrap(),
+        )
+        .unwrap();
+        v["structural"] = serde_json::json!({
+            "objectives": [ { "quantity": "max_deformation", "sense": "min" } ]
+        });
+        let rd = Requirements::from_json_str(&v.to_string(), "bench").unwrap();
+        let x = [0.26, 0.977176048841952, 0.637361128969856, 0.022495098647029];
+        let mut times = Vec::new();
+        for resolution in [Resolution::Search, Resolution::Full] {
+            let (t, _) = best_of(3, || {
+                // A fresh evaluator each time: its cache would otherwise answer.
+                let plan = rd.structural_plan("bench").unwrap().unwrap();
+                let e = StructuralEvaluator::new(&rd, "bench", plan).unwrap();
+                e.cycle_quantities(x, resolution).expect("cycle")
+            });
+            times.push(t);
+        }
+        println!(
+            "cycle path on {} threads: search resolution {:.0} ms per design (evaluator set-up included), full resolution {:.0} ms",
+            rayon::current_num_threads(),
+            1e3 * times[0],
+            1e3 * times[1]
+        );
+    }
 
     if std::env::var("OPTIMIZE_BENCH_RUN").as_deref() == Ok("0") {
         return;

@@ -49,7 +49,12 @@ fn search_cycle_quantities_agree_with_the_cycle_command_within_the_documented_er
     // Two members of the family (crank ratio 0.22 and 0.30, the longest segment that fits).
     for ratio in [0.22, 0.30] {
         let x = problem.full_design(&[ratio, 0.02]).expect("family member");
-        let x = [x[0], x[1], x[2], (x[2] * r.ground / 0.85 * (1.0 - 1e-9)).min(0.04)];
+        let x = [
+            x[0],
+            x[1],
+            x[2],
+            (x[2] * r.ground / 0.85 * (1.0 - 1e-9)).min(0.04),
+        ];
         let search = evaluator
             .cycle_quantities(x, Resolution::Search)
             .expect("search cycle");

@@ -76,12 +76,20 @@ fn structural_errors_name_the_key() {
         "structural.constraints[0].max_fraction_of_allowable"
     );
     assert_eq!(
-        bad_path(c(json!({"quantity": "peak_drive_torque", "max": 1.0}))),
-        "structural.constraints[0].quantity"
+        bad_path(c(
+            json!({"quantity": "peak_drive_torque", "mode": 1, "max": 1.0})
+        )),
+        "structural.constraints[0].mode"
     );
     assert_eq!(
-        bad_path(json!({ "objectives": [{"quantity": "max_deformation", "sense": "min"}] })),
-        "structural.objectives[0].quantity"
+        bad_path(
+            json!({ "objectives": [{"quantity": "max_deformation", "part": "wing", "sense": "min"}] })
+        ),
+        "structural.objectives[0].part"
+    );
+    assert_eq!(
+        bad_path(json!({ "cycle": { "model_angles": 2 } })),
+        "structural.cycle.model_angles"
     );
     assert_eq!(
         bad_path(json!({ "stroke_angles": 1 })),
@@ -98,17 +106,6 @@ fn structural_errors_name_the_key() {
         json!({"quantity": "frequency_hz", "mode": 1, "min": 1.0, "over": "cycle"}),
     ));
     assert!(p.contains("structural.constraints[0]"), "{p}");
-    // The cycle quantities' message says what they need.
-    match with(|v| {
-        v["structural"] =
-            json!({ "objectives": [{"quantity": "angular_velocity_std", "sense": "min"}] })
-    }) {
-        Err(e) => assert!(
-            e.to_string().contains("needs the flapping-cycle analysis"),
-            "{e}"
-        ),
-        Ok(_) => panic!("accepted a cycle quantity"),
-    }
 }
 
 #[test]

@@ -182,8 +182,16 @@ impl StructuralEvaluator {
             let coarse = evaluator.cycle_design(x, Resolution::Search, "reference");
             coarse
                 .expand_actuator(file)
-                .map_err(|e| reroot(e, "actuator.wing.elements", "structural.cycle.wing_elements"))
-                .map_err(|e| reroot(e, "actuator.wing.battens", "structural.cycle.wing_elements"))?;
+                .map_err(|e| {
+                    reroot(
+                        e,
+                        "actuator.wing.elements",
+                        "structural.cycle.wing_elements",
+                    )
+                })
+                .map_err(|e| {
+                    reroot(e, "actuator.wing.battens", "structural.cycle.wing_elements")
+                })?;
         }
         Ok(evaluator)
     }
@@ -210,7 +218,12 @@ impl StructuralEvaluator {
 
     /// The design the cycle analysis of `x` runs on at `resolution`: the requirements' design
     /// (named `name`), with the search's wing mesh at [`Resolution::Search`].
-    pub fn cycle_design(&self, x: [f64; 4], resolution: Resolution, name: &str) -> crate::design::Design {
+    pub fn cycle_design(
+        &self,
+        x: [f64; 4],
+        resolution: Resolution,
+        name: &str,
+    ) -> crate::design::Design {
         let mut design = self.requirements.design_for(x, name);
         if resolution == Resolution::Search {
             if let (Some(a), Some(e)) = (design.actuator.as_mut(), self.plan.cycle.wing_elements) {
@@ -234,7 +247,11 @@ impl StructuralEvaluator {
     }
 
     /// The whole-cycle quantities of design `x` at `resolution` (cached).
-    pub fn cycle_quantities(&self, x: [f64; 4], resolution: Resolution) -> Result<CycleQuantities, String> {
+    pub fn cycle_quantities(
+        &self,
+        x: [f64; 4],
+        resolution: Resolution,
+    ) -> Result<CycleQuantities, String> {
         let k = (key(x), resolution);
         if let Some(c) = self.cycle_cache.lock().expect("cache").get(&k) {
             return Ok(*c);
@@ -250,9 +267,13 @@ impl StructuralEvaluator {
             angular_velocity_std_deg_s: flexible.motion.output_angular_velocity_std_deg_s,
             seconds: clock.elapsed().as_secs_f64(),
         };
-        if ![q.max_deformation_m, q.peak_drive_torque_nm, q.angular_velocity_std_deg_s]
-            .iter()
-            .all(|v| v.is_finite())
+        if ![
+            q.max_deformation_m,
+            q.peak_drive_torque_nm,
+            q.angular_velocity_std_deg_s,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
         {
             return Err("the cycle analysis gave a non-finite quantity".into());
         }
@@ -354,7 +375,12 @@ impl StructuralEvaluator {
         bending_stress: f64,
         resolution: Resolution,
     ) -> Result<Vec<f64>, String> {
-        self.values_of(x, bending_stress, resolution, &vec![true; self.plan.terms.len()])
+        self.values_of(
+            x,
+            bending_stress,
+            resolution,
+            &vec![true; self.plan.terms.len()],
+        )
     }
 
     /// As [`Self::values`] for the terms with `needed[i]` only (NaN for the others): no modal
@@ -367,12 +393,8 @@ impl StructuralEvaluator {
         needed: &[bool],
     ) -> Result<Vec<f64>, String> {
         let terms = &self.plan.terms;
-        let wants = |f: fn(Quantity) -> bool| {
-            terms
-                .iter()
-                .zip(needed)
-                .any(|(t, &n)| n && f(t.quantity))
-        };
+        let wants =
+            |f: fn(Quantity) -> bool| terms.iter().zip(needed).any(|(t, &n)| n && f(t.quantity));
         let tracked = if wants(Quantity::is_modal) {
             Some(self.cached_tracked_modes(x)?)
         } else {

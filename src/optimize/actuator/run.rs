@@ -205,7 +205,8 @@ pub fn optimize_actuator(
         f.structural_search = f.structural.clone();
     }
     let mut warnings = requirements.warnings();
-    let cycle_verification = super::verify::verify_front(&problem, &mut front, file, &mut warnings)?;
+    let cycle_verification =
+        super::verify::verify_front(&problem, &mut front, file, &mut warnings)?;
     let objectives: Vec<Vec<f64>> = front.iter().map(|f| f.objectives.clone()).collect();
     let compromise_index = if problem.n_objectives() == 2 {
         let points: Vec<[f64; 2]> = objectives.iter().map(|o| [o[0], o[1]]).collect();
