@@ -98,7 +98,12 @@ fn main() {
             "objectives": [ { "quantity": "max_deformation", "sense": "min" } ]
         });
         let rd = Requirements::from_json_str(&v.to_string(), "bench").unwrap();
-        let x = [0.26, 0.977176048841952, 0.637361128969856, 0.022495098647029];
+        let x = [
+            0.26,
+            0.977176048841952,
+            0.637361128969856,
+            0.022495098647029,
+        ];
         let mut times = Vec::new();
         for resolution in [Resolution::Search, Resolution::Full] {
             let (t, _) = best_of(3, || {

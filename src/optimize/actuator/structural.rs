@@ -170,9 +170,10 @@ fn default_stroke_angles() -> usize {
 }
 
 /// The documented relative error of the default search resolution against the full one, for
-/// `max_deformation` and `peak_drive_torque` (measured ≤ 1.8 % on the family, stated as 2 %;
-/// the angular-velocity std is within 1e-4 of it).
-pub const SEARCH_ERROR: f64 = 0.02;
+/// `max_deformation` and `peak_drive_torque`: measured ≤ 1.8 % on five family designs and up
+/// to 2.04 % (mean 1.2 %) on the 15 front designs of `tests/actuator_cycle.rs`, stated as 3 %;
+/// the angular-velocity std is within 1e-4.
+pub const SEARCH_ERROR: f64 = 0.03;
 
 /// Default time steps per period of the cycle analysis inside the search.
 pub const DEFAULT_SEARCH_STEPS_PER_PERIOD: usize = 72;
@@ -206,7 +207,8 @@ fn default_search_modes_per_angle() -> usize {
 /// Ritz basis, the template's wing) with 72 instead of 360 steps per period and one period
 /// after the shooting solve: measured on five designs of the K = 1.1, ψ = 50° family
 /// (benches/README.md), it changes the largest deformation and the peak drive torque by
-/// ≤ 1.8 % and the angular-velocity std by ≤ 0.01 % ([`SEARCH_ERROR`]). Coarser models were
+/// ≤ 1.8 % (up to 2.04 % on a front of 15 designs) and the angular-velocity std by ≤ 0.01 %
+/// ([`SEARCH_ERROR`], stated as 3 %). Coarser models were
 /// measured and are not defaults: 12 or 18 model angles, a basis of 6 quasi-static angles and
 /// 2 × 6 modes, or a 16 × 4 wing change the deformation by 20 % to orders of magnitude (the
 /// interpolated coefficients or the basis no longer carry the response). The final front is always
