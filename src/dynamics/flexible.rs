@@ -488,7 +488,7 @@ impl FlexibleModel {
         let mut basis: Vec<DVector<f64>> = Vec::new();
         for v in cand {
             let norm0 = mdot(&v, &v).sqrt();
-            if !(norm0 > 0.0) {
+            if norm0.is_nan() || norm0 <= 0.0 {
                 continue;
             }
             let mut w = v / norm0;

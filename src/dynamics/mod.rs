@@ -281,7 +281,7 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
     let mut flex_rate = Vec::with_capacity(ms);
     let mut flex_torque = Vec::with_capacity(ms);
     let mut flex_com = Vec::new();
-    let mut links: Vec<Vec<f64>> = vec![Vec::with_capacity(ms); 3];
+    let mut links: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(ms)).collect();
     let mut max_def = (0.0, 0usize, 0usize);
     let mut by_part: BTreeMap<String, f64> = BTreeMap::new();
     let mut seg_stress: f64 = 0.0;
