@@ -60,77 +60,8 @@ pub fn kinetic_energy_by_part(
             .map(|shape| BTreeMap::from([(part.to_string(), quadratic(shape))]))
             .collect());
     }
-    let energies = |nodes: &[usize], m: &[f64], size: usize| -> Vec<f64> {
-        let m = nalgebra::DMatrixView::from_slice(m, size, size);
-        shapes
-            .iter()
-            .map(|shape| {
-                let u = DVector::from_iterator(
-                    size,
-                    nodes.iter().flat_map(|&n| {
-                        shape[n * DOFS_PER_NODE..(n + 1) * DOFS_PER_NODE]
-                            .iter()
-                            .copied()
-                    }),
-                );
-                0.5 * u.dot(&(m * &u))
-            })
-            .collect()
-    };
-    let beams: Vec<Result<Vec<f64>, Error>> = (0..mesh.beams.len())
-        .into_par_iter()
-        .map(|i| {
-            with_beam_element(design, mesh, i, file, |el| {
-                Ok(energies(
-                    &mesh.beams[i].nodes,
-                    el.consistent_mass()?.as_slice(),
-                    12,
-                ))
-            })
-        })
-        .collect();
-    let shells: Vec<Result<Vec<f64>, Error>> = (0..mesh.shells.len())
-        .into_par_iter()
-        .map(|i| {
-            with_shell_element(design, mesh, i, file, |el| {
-                Ok(energies(
-                    &mesh.shells[i].nodes,
-                    el.consistent_mass()?.as_slice(),
-                    24,
-                ))
-            })
-        })
-        .collect();
-    let triangles: Vec<Result<Vec<f64>, Error>> = (0..mesh.triangles.len())
-        .into_par_iter()
-        .map(|i| {
-            with_triangle_element(design, mesh, i, file, |el| {
-                Ok(energies(
-                    &mesh.triangles[i].nodes,
-                    el.consistent_mass()?.as_slice(),
-                    18,
-                ))
-            })
-        })
-        .collect();
-    let mut by_part: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); shapes.len()];
-    let mut add = |part: &str, e: &[f64]| {
-        for (mode, &value) in by_part.iter_mut().zip(e) {
-            *mode.entry(part.to_string()).or_insert(0.0) += value;
-        }
-    };
-    for (record, e) in mesh.beams.iter().zip(beams) {
-        let part = design.beams[record.line].part.as_deref();
-        add(part.unwrap_or(UNNAMED_BEAMS), &e?);
-    }
-    for (record, e) in mesh.shells.iter().zip(shells) {
-        let part = design.shells[record.patch].part.as_deref();
-        add(part.unwrap_or(UNNAMED_SHELLS), &e?);
-    }
-    for (record, e) in mesh.triangles.iter().zip(triangles) {
-        let part = design.shells[record.patch].part.as_deref();
-        add(part.unwrap_or(UNNAMED_SHELLS), &e?);
-    }
+    let mut by_part = element_energies_by_part(design, mesh, shapes, file, ElementMatrix::Mass)?;
+    let mut add = |part: &str, e: &[f64]| add_energies(&mut by_part, part, e);
     for pm in &design.point_masses {
         let Some(node) = mesh.point_nodes[pm.point] else {
             continue;
@@ -149,6 +80,101 @@ pub fn kinetic_energy_by_part(
         add(pm.part.as_deref().unwrap_or(UNNAMED_POINT_MASSES), &e);
     }
     Ok(by_part)
+}
+
+/// Which element matrix an energy is formed with.
+#[derive(Clone, Copy)]
+enum ElementMatrix {
+    /// Consistent mass: ½ φₑᵀMₑφₑ (kinetic energy per unit ω²).
+    Mass,
+    /// Stiffness: ½ φₑᵀKₑφₑ (strain energy).
+    Stiffness,
+}
+
+/// ½ φₑᵀAₑφₑ of every beam, shell and triangle element (Aₑ its mass or stiffness), summed by
+/// part per mode. Elements are mapped in parallel and summed in element order, so the sums do
+/// not depend on the thread count.
+fn element_energies_by_part(
+    design: &Design,
+    mesh: &Mesh,
+    shapes: &[Vec<f64>],
+    file: &str,
+    matrix: ElementMatrix,
+) -> Result<Vec<BTreeMap<String, f64>>, Error> {
+    let energies = |nodes: &[usize], a: &[f64], size: usize| -> Vec<f64> {
+        let a = nalgebra::DMatrixView::from_slice(a, size, size);
+        shapes
+            .iter()
+            .map(|shape| {
+                let u = DVector::from_iterator(
+                    size,
+                    nodes.iter().flat_map(|&n| {
+                        shape[n * DOFS_PER_NODE..(n + 1) * DOFS_PER_NODE]
+                            .iter()
+                            .copied()
+                    }),
+                );
+                0.5 * u.dot(&(a * &u))
+            })
+            .collect()
+    };
+    let beams: Vec<Result<Vec<f64>, Error>> = (0..mesh.beams.len())
+        .into_par_iter()
+        .map(|i| {
+            with_beam_element(design, mesh, i, file, |el| {
+                let a = match matrix {
+                    ElementMatrix::Mass => el.consistent_mass()?,
+                    ElementMatrix::Stiffness => el.stiffness()?,
+                };
+                Ok(energies(&mesh.beams[i].nodes, a.as_slice(), 12))
+            })
+        })
+        .collect();
+    let shells: Vec<Result<Vec<f64>, Error>> = (0..mesh.shells.len())
+        .into_par_iter()
+        .map(|i| {
+            with_shell_element(design, mesh, i, file, |el| {
+                let a = match matrix {
+                    ElementMatrix::Mass => el.consistent_mass()?,
+                    ElementMatrix::Stiffness => el.stiffness()?,
+                };
+                Ok(energies(&mesh.shells[i].nodes, a.as_slice(), 24))
+            })
+        })
+        .collect();
+    let triangles: Vec<Result<Vec<f64>, Error>> = (0..mesh.triangles.len())
+        .into_par_iter()
+        .map(|i| {
+            with_triangle_element(design, mesh, i, file, |el| {
+                let a = match matrix {
+                    ElementMatrix::Mass => el.consistent_mass()?,
+                    ElementMatrix::Stiffness => el.stiffness()?,
+                };
+                Ok(energies(&mesh.triangles[i].nodes, a.as_slice(), 18))
+            })
+        })
+        .collect();
+    let mut by_part: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); shapes.len()];
+    for (record, e) in mesh.beams.iter().zip(beams) {
+        let part = design.beams[record.line].part.as_deref();
+        add_energies(&mut by_part, part.unwrap_or(UNNAMED_BEAMS), &e?);
+    }
+    for (record, e) in mesh.shells.iter().zip(shells) {
+        let part = design.shells[record.patch].part.as_deref();
+        add_energies(&mut by_part, part.unwrap_or(UNNAMED_SHELLS), &e?);
+    }
+    for (record, e) in mesh.triangles.iter().zip(triangles) {
+        let part = design.shells[record.patch].part.as_deref();
+        add_energies(&mut by_part, part.unwrap_or(UNNAMED_SHELLS), &e?);
+    }
+    Ok(by_part)
+}
+
+/// Adds one feature's energy per mode to its part.
+fn add_energies(by_part: &mut [BTreeMap<String, f64>], part: &str, e: &[f64]) {
+    for (mode, &value) in by_part.iter_mut().zip(e) {
+        *mode.entry(part.to_string()).or_insert(0.0) += value;
+    }
 }
 
 /// The part name when every beam, shell and point mass belongs to the same one.
@@ -183,7 +209,6 @@ pub fn strain_energy_by_part(
     shapes: &[Vec<f64>],
     file: &str,
 ) -> Result<Vec<BTreeMap<String, f64>>, Error> {
-    let modes = shapes.len();
     // One part holds all the energy, ½φᵀKφ = ½λ for a mass-normalised mode: skip the second
     // pass over the elements (their stiffness was formed once already, in the assembly), which
     // would cost a large unlabelled mesh a fraction of its assembly time for a share of 1.
@@ -197,79 +222,9 @@ pub fn strain_energy_by_part(
             })
             .collect());
     }
-    let energies = |nodes: &[usize], k: &[f64], size: usize| -> Vec<f64> {
-        let k = nalgebra::DMatrixView::from_slice(k, size, size);
-        shapes
-            .iter()
-            .map(|shape| {
-                let u = DVector::from_iterator(
-                    size,
-                    nodes.iter().flat_map(|&n| {
-                        shape[n * DOFS_PER_NODE..(n + 1) * DOFS_PER_NODE]
-                            .iter()
-                            .copied()
-                    }),
-                );
-                0.5 * u.dot(&(k * &u))
-            })
-            .collect()
-    };
-    let beams: Vec<Result<Vec<f64>, Error>> = (0..mesh.beams.len())
-        .into_par_iter()
-        .map(|i| {
-            with_beam_element(design, mesh, i, file, |el| {
-                Ok(energies(
-                    &mesh.beams[i].nodes,
-                    el.stiffness()?.as_slice(),
-                    12,
-                ))
-            })
-        })
-        .collect();
-    let shells: Vec<Result<Vec<f64>, Error>> = (0..mesh.shells.len())
-        .into_par_iter()
-        .map(|i| {
-            with_shell_element(design, mesh, i, file, |el| {
-                Ok(energies(
-                    &mesh.shells[i].nodes,
-                    el.stiffness()?.as_slice(),
-                    24,
-                ))
-            })
-        })
-        .collect();
-
-    let triangles: Vec<Result<Vec<f64>, Error>> = (0..mesh.triangles.len())
-        .into_par_iter()
-        .map(|i| {
-            with_triangle_element(design, mesh, i, file, |el| {
-                Ok(energies(
-                    &mesh.triangles[i].nodes,
-                    el.stiffness()?.as_slice(),
-                    18,
-                ))
-            })
-        })
-        .collect();
-
-    let mut by_part: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); modes];
-    let mut add = |part: &str, e: &[f64]| {
-        for (mode, &value) in by_part.iter_mut().zip(e) {
-            *mode.entry(part.to_string()).or_insert(0.0) += value;
-        }
-    };
-    for (record, e) in mesh.beams.iter().zip(beams) {
-        let part = design.beams[record.line].part.as_deref();
-        add(part.unwrap_or(UNNAMED_BEAMS), &e?);
-    }
-    for (record, e) in mesh.shells.iter().zip(shells) {
-        let part = design.shells[record.patch].part.as_deref();
-        add(part.unwrap_or(UNNAMED_SHELLS), &e?);
-    }
-    for (record, e) in mesh.triangles.iter().zip(triangles) {
-        let part = design.shells[record.patch].part.as_deref();
-        add(part.unwrap_or(UNNAMED_SHELLS), &e?);
-    }
+    let mut by_part =
+        element_energies_by_part(design, mesh, shapes, file, ElementMatrix::Stiffness)?;
+    let mut add = |part: &str, e: &[f64]| add_energies(&mut by_part, part, e);
     for s in &design.springs {
         let Some((n, offset)) = s.axis_and_offset() else {
             continue;
