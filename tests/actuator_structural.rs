@@ -227,3 +227,49 @@ fn a_frequency_constraint_binds_and_the_front_meets_it_in_the_full_analysis() {
     let moved = one.compromise().x() != free.compromise().x();
     assert!(moved, "the compromise did not move");
 }
+
+/// A search resolution coarser than the default cycle model gets a warning naming the key
+/// (the resolution study in benches/README.md measured 12–18 model angles or a smaller basis
+/// changing the largest deformation by 20 % to orders of magnitude); the default resolution,
+/// and coarse settings without any cycle quantity, get none.
+#[test]
+fn coarse_cycle_search_resolution_is_warned() {
+    use serde_json::json;
+    let objective = json!([{ "quantity": "max_deformation", "sense": "min" }]);
+    let coarse = with(|v| {
+        v["structural"] = json!({ "objectives": objective, "cycle": { "model_angles": 12 } })
+    })
+    .expect("valid requirements");
+    let warnings = coarse.warnings();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.starts_with("structural.cycle.model_angles: 12")),
+        "{warnings:?}"
+    );
+    let default =
+        with(|v| v["structural"] = json!({ "objectives": objective })).expect("valid requirements");
+    assert!(
+        !default
+            .warnings()
+            .iter()
+            .any(|w| w.contains("structural.cycle")),
+        "{:?}",
+        default.warnings()
+    );
+    let modal_only = with(|v| {
+        v["structural"] = json!({
+            "objectives": [{ "quantity": "frequency_hz", "mode": 1, "sense": "max" }],
+            "cycle": { "model_angles": 12 }
+        })
+    })
+    .expect("valid requirements");
+    assert!(
+        !modal_only
+            .warnings()
+            .iter()
+            .any(|w| w.contains("structural.cycle")),
+        "{:?}",
+        modal_only.warnings()
+    );
+}

@@ -339,6 +339,17 @@ impl Requirements {
             "Hz",
             &mut out,
         );
+        if let Some(structural) = &self.structural {
+            let cycle = structural
+                .constraints
+                .iter()
+                .map(|c| c.quantity)
+                .chain(structural.objectives.iter().map(|o| o.quantity))
+                .any(|q| q.is_cycle());
+            if cycle {
+                out.extend(structural.cycle.warnings());
+            }
+        }
         out
     }
 

@@ -277,6 +277,40 @@ impl CycleSearchSettings {
         Ok(())
     }
 
+    /// Warnings for a search resolution coarser than the default crank-angle models or Ritz
+    /// basis: those were measured to change the largest deformation by 20 % to orders of
+    /// magnitude (benches/README.md), so the search would rank designs on wrong values (the
+    /// final front's full re-analysis shows the error, but too late to steer the search).
+    pub fn warnings(&self) -> Vec<String> {
+        let coarser = [
+            (
+                "model_angles",
+                self.model_angles,
+                DEFAULT_SEARCH_MODEL_ANGLES,
+            ),
+            (
+                "basis_angles",
+                self.basis_angles,
+                DEFAULT_SEARCH_BASIS_ANGLES,
+            ),
+            ("mode_angles", self.mode_angles, DEFAULT_SEARCH_MODE_ANGLES),
+            (
+                "modes_per_angle",
+                self.modes_per_angle,
+                DEFAULT_SEARCH_MODES_PER_ANGLE,
+            ),
+        ];
+        coarser
+            .iter()
+            .filter(|(_, value, default)| value < default)
+            .map(|(key, value, default)| {
+                format!(
+                    "structural.cycle.{key}: {value} is below the default {default}; coarser cycle models were measured to change the largest deformation by 20 % to orders of magnitude, so the search may rank designs on wrong values (the final front is re-analysed at full resolution)"
+                )
+            })
+            .collect()
+    }
+
     /// The options of [`crate::dynamics::cycle`] at this resolution (one period after the
     /// shooting solve: the periodic state is exact, more periods only re-integrate it).
     pub fn cycle_options(&self) -> crate::dynamics::CycleOptions {
