@@ -179,6 +179,18 @@ fn add_energies(by_part: &mut [BTreeMap<String, f64>], part: &str, e: &[f64]) {
 
 /// The part name when every beam, shell and point mass belongs to the same one.
 fn only_mass_part(design: &Design) -> Option<&str> {
+    single_part(
+        design,
+        design
+            .point_masses
+            .iter()
+            .map(|p| p.part.as_deref().unwrap_or(UNNAMED_POINT_MASSES)),
+    )
+}
+
+/// The one part name shared by every beam, shell and `others` (the point masses or the
+/// springs), if there is one.
+fn single_part<'a>(design: &'a Design, others: impl Iterator<Item = &'a str>) -> Option<&'a str> {
     let mut names = (design
         .beams
         .iter()
@@ -189,12 +201,7 @@ fn only_mass_part(design: &Design) -> Option<&str> {
             .iter()
             .map(|s| s.part.as_deref().unwrap_or(UNNAMED_SHELLS)),
     )
-    .chain(
-        design
-            .point_masses
-            .iter()
-            .map(|p| p.part.as_deref().unwrap_or(UNNAMED_POINT_MASSES)),
-    );
+    .chain(others);
     let first = names.next()?;
     names.all(|n| n == first).then_some(first)
 }
@@ -254,24 +261,13 @@ pub fn strain_energy_by_part(
 
 /// The part name when every beam, shell and spring belongs to the same one.
 fn only_part(design: &Design) -> Option<&str> {
-    let mut names = (design
-        .beams
-        .iter()
-        .map(|b| b.part.as_deref().unwrap_or(UNNAMED_BEAMS)))
-    .chain(
-        design
-            .shells
-            .iter()
-            .map(|s| s.part.as_deref().unwrap_or(UNNAMED_SHELLS)),
-    )
-    .chain(
+    single_part(
+        design,
         design
             .springs
             .iter()
             .map(|s| s.part.as_deref().unwrap_or(UNNAMED_SPRINGS)),
-    );
-    let first = names.next()?;
-    names.all(|n| n == first).then_some(first)
+    )
 }
 
 /// Each part's share of the total; all zero when the mode strains nothing (a rigid mode).

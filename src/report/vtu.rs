@@ -583,6 +583,17 @@ mod tests {
         }
     }
 
+    /// The whitespace-normalised contents of the `DataArray` named `name` in a VTU text.
+    fn data_array(text: &str, name: &str) -> String {
+        let at = text.find(&format!("Name=\"{name}\"")).unwrap();
+        let open = text[at..].find('>').unwrap() + at + 1;
+        let close = text[open..].find("</DataArray>").unwrap() + open;
+        text[open..close]
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
     #[test]
     fn beams_then_shells_with_running_offsets() {
         let dir = tempfile::tempdir().unwrap();
@@ -590,15 +601,7 @@ mod tests {
         let shape: Vec<f64> = (0..30).map(|i| i as f64 * 0.5).collect();
         write_modes_vtu(dir.path(), &mesh, &[shape], &[12.5]).unwrap();
         let text = std::fs::read_to_string(dir.path().join("modes.vtu")).unwrap();
-        let array = |name: &str| {
-            let at = text.find(&format!("Name=\"{name}\"")).unwrap();
-            let open = text[at..].find('>').unwrap() + at + 1;
-            let close = text[open..].find("</DataArray>").unwrap() + open;
-            text[open..close]
-                .split_whitespace()
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
+        let array = |name: &str| data_array(&text, name);
         // VTK offsets are the running end of each cell's connectivity: 2 for the line, 2 + 4.
         assert_eq!(array("connectivity"), "4 0 0 1 2 3");
         assert_eq!(array("offsets"), "2 6");
@@ -628,15 +631,7 @@ mod tests {
         });
         write_modes_vtu(dir.path(), &mesh, &[vec![0.0; 36]], &[1.0]).unwrap();
         let text = std::fs::read_to_string(dir.path().join("modes.vtu")).unwrap();
-        let array = |name: &str| {
-            let at = text.find(&format!("Name=\"{name}\"")).unwrap();
-            let open = text[at..].find('>').unwrap() + at + 1;
-            let close = text[open..].find("</DataArray>").unwrap() + open;
-            text[open..close]
-                .split_whitespace()
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
+        let array = |name: &str| data_array(&text, name);
         // VTK File Formats: VTK_TRIANGLE = 5; offsets run on: 2, 2 + 4, 6 + 3.
         assert_eq!(array("connectivity"), "4 0 0 1 2 3 1 5 2");
         assert_eq!(array("offsets"), "2 6 9");
