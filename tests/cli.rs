@@ -332,18 +332,21 @@ fn schema_requirements_prints_the_requirements_schema() {
         !required.contains(&"flapping_frequency_hz"),
         "has a default"
     );
-    let case: Value = serde_json::from_str(
-        &std::fs::read_to_string(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/requirements.json"),
+    for case in [
+        "cases/requirements.json",
+        "cases/requirements-dynamics.json",
+    ] {
+        let case: Value = serde_json::from_str(
+            &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(case))
+                .expect("case"),
         )
-        .expect("case"),
-    )
-    .expect("JSON");
-    for key in case.as_object().expect("object").keys() {
-        assert!(
-            properties.contains_key(key),
-            "{key} of the case not in the schema"
-        );
+        .expect("JSON");
+        for key in case.as_object().expect("object").keys() {
+            assert!(
+                properties.contains_key(key),
+                "{key} of the case not in the schema"
+            );
+        }
     }
     // And it is not the design schema.
     assert!(!properties.contains_key("beams"));
@@ -639,5 +642,53 @@ fn every_argument_has_help_text() {
     assert!(
         text.contains("START:STOP:STEP") && text.contains("360"),
         "{text}"
+    );
+}
+
+/// A requirements file's `search` sets the run's population and generations; the command
+/// line overrides either; an odd population is refused naming `search.population` (NSGA-II's
+/// children come in pairs, Deb et al. 2002).
+#[test]
+fn the_requirements_search_settings_apply_and_the_command_line_overrides_them() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let mut v: Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/requirements.json"),
+        )
+        .expect("case"),
+    )
+    .expect("JSON");
+    // The one-parameter family of exact K and ψ: every evaluated design is feasible, so a
+    // tiny run has a front.
+    v["hold_nominal"] = true.into();
+    v["search"] = serde_json::json!({ "population": 6, "generations": 2 });
+    let file = tmp.path().join("req.json");
+    std::fs::write(&file, v.to_string()).expect("write");
+    let run = |extra: &[&str], out: &str| {
+        let out_dir = tmp.path().join(out);
+        let mut args = vec!["optimize", path_str(&file), "--json", "--out"];
+        args.push(path_str(&out_dir));
+        args.extend_from_slice(extra);
+        let out = flapmodal(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let json = stdout_json(&out);
+        (
+            json["settings"]["population"].as_u64().expect("population"),
+            json["settings"]["generations"]
+                .as_u64()
+                .expect("generations"),
+        )
+    };
+    assert_eq!(run(&[], "a"), (6, 2));
+    assert_eq!(run(&["--population", "8"], "b"), (8, 2));
+    assert_eq!(run(&["--generations", "3"], "c"), (6, 3));
+    v["search"]["population"] = 5.into();
+    std::fs::write(&file, v.to_string()).expect("write");
+    let out = flapmodal(&["optimize", path_str(&file), "--out", path_str(tmp.path())]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("search.population") && err.contains("req.json"),
+        "{err}"
     );
 }

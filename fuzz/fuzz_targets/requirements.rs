@@ -2,7 +2,7 @@
 //! cases/requirements.json with structure-aware mutations (first byte odd). Valid requirements
 //! go on to a tiny NSGA-II run (population 4, 2 generations) and the generated baseline and
 //! compromise designs are validated and expanded; bit 1 of the first byte sets `hold_nominal`,
-//! bit 2 adds the structural section of cases/requirements-dynamics.json.
+//! bit 2 adds the structural constraints of cases/requirements-dynamics.json, bit 3 its `search`.
 //! Never a panic; the JSON has no NaN/Inf; plausibility warnings are never empty or NaN.
 #![no_main]
 use arbitrary::Unstructured;
@@ -28,13 +28,22 @@ fuzz_target!(|data: &[u8]| {
         if first & 2 != 0 {
             v["hold_nominal"] = true.into();
         }
-        // Bit 2 adds the `structural` section of cases/requirements-dynamics.json (modal
-        // constraints and objectives evaluated on every design), mutated like the rest.
-        if first & 4 != 0 {
+        // Bit 2 adds the `structural` section of cases/requirements-dynamics.json (its modal
+        // and stress constraints evaluated on every design; its cycle objectives, about a
+        // second per design, are left out to keep the target fast), mutated like the rest;
+        // bit 3 adds its `search` section.
+        if first & 12 != 0 {
             let dynamics: serde_json::Value =
                 serde_json::from_str(include_str!("../../cases/requirements-dynamics.json"))
                     .expect("shipped");
-            v["structural"] = dynamics["structural"].clone();
+            if first & 4 != 0 {
+                let mut structural = dynamics["structural"].clone();
+                structural["objectives"] = serde_json::json!([]);
+                v["structural"] = structural;
+            }
+            if first & 8 != 0 {
+                v["search"] = dynamics["search"].clone();
+            }
         }
         if flapmodal_fuzz::mutate(&mut v, &mut u).is_err() {
             return;

@@ -123,9 +123,9 @@ impl Progress for TerminalProgress {
         } else {
             indicatif::ProgressBar::hidden()
         };
-        if let Ok(style) =
-            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed})")
-        {
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} ({elapsed}, ETA {eta})",
+        ) {
             bar.set_style(style.progress_chars("=> "));
         }
         bar.set_message(stage);

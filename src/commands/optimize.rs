@@ -34,11 +34,12 @@ pub struct OptimizeOptions {
     /// Also run the modal analysis of every front design (in parallel).
     #[arg(long)]
     pub modal: bool,
-    /// Population size (even, >= 4).
-    #[arg(long, default_value_t = 100)]
-    pub population: usize,
-    /// Number of generations (default 100 for an actuator, as in the study; 250 for a
-    /// benchmark, as in Deb et al. 2002).
+    /// Population size (even, >= 4; default: the requirements file's `search.population`,
+    /// else 100).
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// Number of generations (default: the requirements file's `search.generations`, else 100
+    /// for an actuator, as in the study; 250 for a benchmark, as in Deb et al. 2002).
     #[arg(long)]
     pub generations: Option<usize>,
     /// Random seed (same seed, same front).
@@ -54,7 +55,7 @@ impl OptimizeOptions {
             benchmark: None,
             out: None,
             modal: false,
-            population: 100,
+            population: None,
             generations: None,
             seed: 1,
         }
@@ -135,10 +136,14 @@ impl OptimizeRun {
 /// Runs NSGA-II on the requirements file or the benchmark and writes the actuator run's
 /// report folder.
 pub fn optimize(options: &OptimizeOptions, progress: &dyn Progress) -> Result<OptimizeRun, Error> {
-    let settings = Nsga2Settings {
-        population: options.population,
+    let settings = |file_search: Option<act::SearchSettings>| Nsga2Settings {
+        population: options
+            .population
+            .or(file_search.and_then(|s| s.population))
+            .unwrap_or(100),
         generations: options
             .generations
+            .or(file_search.and_then(|s| s.generations))
             .unwrap_or(if options.benchmark.is_some() {
                 250
             } else {
@@ -148,18 +153,16 @@ pub fn optimize(options: &OptimizeOptions, progress: &dyn Progress) -> Result<Op
         ..Default::default()
     };
     match (&options.requirements, &options.benchmark) {
-        (Some(file), _) => optimize_actuator(file, options, &settings, progress),
+        (Some(file), _) => optimize_actuator(file, options, settings, progress),
         (None, Some(name)) => {
             let out = options.out.as_deref().map(split_out_dir).transpose()?;
             if let Some((parent, dir_name)) = &out {
                 report::check_report_dir_owner(parent, dir_name, "benchmark.json")?;
             }
-            let report =
-                crate::optimize::benchmarks::run_benchmark(name, &settings).map_err(|source| {
-                    Error::Optimize {
-                        context: "optimize".into(),
-                        source,
-                    }
+            let report = crate::optimize::benchmarks::run_benchmark(name, &settings(None))
+                .map_err(|source| Error::Optimize {
+                    context: "optimize".into(),
+                    source,
                 })?;
             let report_dir = match &out {
                 Some((parent, dir_name)) => Some(report::write_owned_report_dir(
@@ -247,10 +250,11 @@ fn split_out_dir(out: &Path) -> Result<(PathBuf, String), Error> {
 fn optimize_actuator(
     file: &Path,
     options: &OptimizeOptions,
-    settings: &Nsga2Settings,
+    settings: impl Fn(Option<act::SearchSettings>) -> Nsga2Settings,
     progress: &dyn Progress,
 ) -> Result<OptimizeRun, Error> {
     let requirements = Requirements::load(file)?;
+    let settings = &settings(requirements.search);
     let out = options.out.clone().unwrap_or_else(|| {
         PathBuf::from(super::DEFAULT_REPORT_DIR).join(format!("optimize-{}", requirements.name))
     });

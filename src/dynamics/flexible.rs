@@ -121,15 +121,17 @@ impl Default for FlexibleOptions {
     }
 }
 
-/// `Y = A X` for a CSC matrix and a dense matrix.
+/// `Y = A X` for a CSC matrix and a dense matrix: per stored entry one axpy of length
+/// `X.ncols()` on the transposed (row-contiguous) operands.
 pub(crate) fn spmm(a: &CsMat<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {
+    let r = x.ncols();
     let xt = x.transpose();
-    let mut yt = DMatrix::<f64>::zeros(x.ncols(), a.rows());
+    let mut yt = DMatrix::<f64>::zeros(r, a.rows());
+    let (src, dst) = (xt.as_slice(), yt.as_mut_slice());
     for (j, col) in a.outer_iterator().enumerate() {
-        let src: Vec<f64> = xt.column(j).iter().copied().collect();
+        let s = &src[j * r..(j + 1) * r];
         for (i, &v) in col.iter() {
-            let mut dst = yt.column_mut(i);
-            for (d, s) in dst.iter_mut().zip(&src) {
+            for (d, s) in dst[i * r..(i + 1) * r].iter_mut().zip(s) {
                 *d += v * s;
             }
         }
@@ -148,6 +150,13 @@ fn reduce(t: &CsMat<f64>, f: &[f64]) -> DVector<f64> {
         t.outer_iterator()
             .map(|col| col.iter().map(|(r, &v)| v * f[r]).sum::<f64>()),
     )
+}
+
+/// `a += w b`.
+fn add_scaled(a: &mut [f64], w: f64, b: &[f64]) {
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += w * y;
+    }
 }
 
 /// Everything the time integration needs at one model angle, in the Ritz coordinates.
@@ -170,19 +179,29 @@ pub struct ReducedModel {
 }
 
 impl ReducedModel {
+    /// `self += w · o`, in place.
     fn axpy(&mut self, w: f64, o: &ReducedModel) {
-        self.k += &o.k * w;
-        self.m += &o.m * w;
-        self.c += &o.c * w;
-        self.kw += &o.kw * w;
-        self.f += &o.f * w;
-        self.rk += &o.rk * w;
-        self.rm += &o.rm * w;
-        self.rc += &o.rc * w;
-        self.rw += &o.rw * w;
+        for (a, b) in [
+            (&mut self.k, &o.k),
+            (&mut self.m, &o.m),
+            (&mut self.c, &o.c),
+            (&mut self.kw, &o.kw),
+        ] {
+            add_scaled(a.as_mut_slice(), w, b.as_slice());
+        }
+        for (a, b) in [
+            (&mut self.f, &o.f),
+            (&mut self.rk, &o.rk),
+            (&mut self.rm, &o.rm),
+            (&mut self.rc, &o.rc),
+            (&mut self.rw, &o.rw),
+        ] {
+            add_scaled(a.as_mut_slice(), w, b.as_slice());
+        }
+        for (a, b) in self.wing.iter_mut().zip(&o.wing) {
+            add_scaled(a.as_mut_slice(), w, b.as_slice());
+        }
         self.f_drive += w * o.f_drive;
-        self.wing[0] += &o.wing[0] * w;
-        self.wing[1] += &o.wing[1] * w;
     }
 
     fn zeros_like(o: &ReducedModel) -> Self {
@@ -479,29 +498,33 @@ impl FlexibleModel {
                 cand.push(DVector::from_iterator(n, (0..n).map(|i| vecs[(i, c)])));
             }
         }
-        // M-orthonormalisation (modified Gram–Schmidt, twice) in the first model's mass.
+        // M-orthonormalisation in the first model's mass: classical Gram–Schmidt applied twice
+        // (CGS2; Giraud, Langou & Rozložník 2005: as orthogonal as modified Gram–Schmidt
+        // twice). The projections need only the stored M bᵢ; the remaining norm is taken on a
+        // fresh M w (an updated one would carry the cancellation error of the projections
+        // into the dependence test), so each candidate costs two products with M.
         let m0 = &models[0].system.m;
-        let mdot = |a: &DVector<f64>, b: &DVector<f64>| -> f64 {
-            let mb = csc_vec(m0, b.as_slice());
-            a.iter().zip(&mb).map(|(x, y)| x * y).sum()
-        };
         let mut basis: Vec<DVector<f64>> = Vec::new();
+        let mut m_basis: Vec<DVector<f64>> = Vec::new();
         for v in cand {
-            let norm0 = mdot(&v, &v).sqrt();
+            let mv = DVector::from_vec(csc_vec(m0, v.as_slice()));
+            let norm0 = v.dot(&mv).sqrt();
             // A zero or NaN norm (a candidate with no mass) is skipped.
             if norm0.is_nan() || norm0 <= 0.0 {
                 continue;
             }
             let mut w = v / norm0;
             for _ in 0..2 {
-                for b in &basis {
-                    let p = mdot(b, &w);
-                    w -= b * p;
+                let p: Vec<f64> = m_basis.iter().map(|mb| mb.dot(&w)).collect();
+                for (b, &pi) in basis.iter().zip(&p) {
+                    w.axpy(-pi, b, 1.0);
                 }
             }
-            let nw = mdot(&w, &w).sqrt();
+            let mw = DVector::from_vec(csc_vec(m0, w.as_slice()));
+            let nw = w.dot(&mw).sqrt();
             if nw > 1e-9 {
                 basis.push(w / nw);
+                m_basis.push(mw / nw);
             }
         }
         let r = basis.len();
@@ -944,6 +967,16 @@ pub fn periodic_response(
             let (q1, v1, a1) = step(k, &q, &v, &a, true).ok_or_else(singular)?;
             (q, v, a) = (q1, v1, a1);
         }
+    }
+    if current
+        .iter()
+        .any(|s| !(s.q.iter().chain(&s.v).chain(&s.a).all(|x| x.is_finite())))
+    {
+        return Err(Error::invalid(
+            file,
+            "actuator",
+            "the flexible cycle's response is not finite (the reduced equations are ill-conditioned at this design): check the warnings on the model angles and the basis",
+        ));
     }
     let scale = current.iter().map(|s| s.q.norm()).fold(0.0, f64::max);
     let periodicity_error = if previous.len() == ms {

@@ -10,7 +10,7 @@
 //! - [`flexible`]: kineto-elastodynamics, small elastic deformation about the rigid motion on
 //!   the same FE model as `analyze` (Turcic & Midha 1984; Erdman & Sandor), with the geometric
 //!   stiffness of the links' forces, damping on the deformation rates in the links' frames,
-//!   Newmark integration and a shooting solve for the periodic steady state.
+//!   HHT-α integration and a shooting solve for the periodic steady state.
 //! - [`aerodynamics`]: quasi-steady blade-element normal force on the wing (Dickinson, Lehmann
 //!   & Sane 1999; Sane & Dickinson 2001).
 //!
@@ -23,7 +23,7 @@
 //! kineto-elastodynamics ch. 7; P. K. Turcic & A. Midha, "Dynamic analysis of elastic
 //! mechanism systems", J. Dyn. Sys. Meas. Control 106 (1984); N. M. Newmark, "A method of
 //! computation for structural dynamics", J. Eng. Mech. Div. 85 (1959); Hilber, Hughes &
-//! Taylor (1977) for the α-family (here α = 0: the average-acceleration rule).
+//! Taylor (1977) for the α-family (here α = −0.05 by default, [`FlexibleOptions::hht_alpha`]).
 
 pub mod aerodynamics;
 pub mod compare;

@@ -99,7 +99,9 @@ pub use front::{
 };
 pub use knee::{compromise_programming_index, knee_index};
 pub use problem::{ActuatorProblem, CandidateMetrics, ObjectiveSet};
-pub use requirements::{ActuatorTemplate, DesignBounds, Requirements, SegmentTemplate};
+pub use requirements::{
+    ActuatorTemplate, DesignBounds, Requirements, SearchSettings, SegmentTemplate,
+};
 pub use run::{optimize_actuator, progress_steps};
 pub use verify::{FrontVerification, ResolutionError, FULL_RESOLUTION};
 

@@ -70,6 +70,23 @@ pub struct Requirements {
     /// [`super::structural`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub structural: Option<StructuralRequirements>,
+    /// The NSGA-II run this study is meant for (absent: pop 100 × 100 generations, as in the
+    /// study); `--population` and `--generations` on the command line override it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search: Option<SearchSettings>,
+}
+
+/// The population and generation count a requirements file recommends: a study with cycle
+/// quantities (≈ 1 s per evaluated design) is meant for a small population.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SearchSettings {
+    /// Population size (even, ≥ 4; default 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<usize>,
+    /// Number of generations (default 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generations: Option<usize>,
 }
 
 /// Plausibility band of the ground length d, m: flapping-wing linkages of bird- and bat-scale
@@ -257,6 +274,18 @@ impl Requirements {
         }
         self.template.validate(file)?;
         self.structural_plan(file)?;
+        if let Some(search) = &self.search {
+            let settings = crate::optimize::Nsga2Settings {
+                population: search.population.unwrap_or(100),
+                generations: search.generations.unwrap_or(100),
+                ..Default::default()
+            };
+            if let Err(crate::optimize::OptimizeError::InvalidSetting { field, reason }) =
+                settings.validate()
+            {
+                return Err(err(&format!("search.{field}"), reason));
+            }
+        }
         // Materials, sections, damping and modes as a design file checks them, with the key
         // paths re-rooted at `template`.
         let lower = self.bounds.as_pairs().map(|(_, [lo, _])| lo);
