@@ -9,8 +9,8 @@
 //!   gravity and the air, its peak and RMS, the wing's centre-of-mass path.
 //! - [`flexible`]: kineto-elastodynamics, small elastic deformation about the rigid motion on
 //!   the same FE model as `analyze` (Turcic & Midha 1984; Erdman & Sandor), with the geometric
-//!   stiffness of the links' forces, damping on the deformation rates in the links' frames,
-//!   HHT-α integration and a shooting solve for the periodic steady state.
+//!   stiffness of the links' forces, damping on the deformation rates in the links' frames;
+//!   [`integration`]: HHT-α integration and a shooting solve for the periodic steady state.
 //! - [`aerodynamics`]: quasi-steady blade-element normal force on the wing (Dickinson, Lehmann
 //!   & Sane 1999; Sane & Dickinson 2001).
 //!
@@ -28,6 +28,7 @@
 pub mod aerodynamics;
 pub mod compare;
 pub mod flexible;
+pub mod integration;
 pub mod model;
 pub mod rigid;
 
@@ -254,7 +255,7 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
         gravity: gravity3.map(|g| [g[1], g[2]]),
         aerodynamics: aero.as_ref(),
     };
-    let resp = flexible::periodic_response(
+    let resp = integration::periodic_response(
         &fm,
         w2,
         options.steps_per_period,
@@ -422,7 +423,7 @@ pub fn cycle(design: &Design, file: &str, options: &CycleOptions) -> Result<Cycl
         let p_load = dq.dot(&((&m0.f + &m1.f) * 0.5));
         work_loads += p_load;
         gross += p_load.abs();
-        let param = |s: &flexible::ResponseStep, d: &flexible::ReducedModel| {
+        let param = |s: &integration::ResponseStep, d: &flexible::ReducedModel| {
             0.5 * s.q.dot(&(&d.k * &s.q)) * w + (0.5 - chi) * s.v.dot(&(&d.m * &s.v)) * w
         };
         work_param += 0.5 * (param(s0, d0) + param(s1, d1)) * dt;
