@@ -336,9 +336,8 @@ fn harmonic_samples(re: f64, im: f64, w: f64, times: &[f64]) -> Vec<f64> {
 fn frozen_linkage_under_harmonic_load_matches_frf() {
     use flapmodal::design::harmonic::{Excitation, Harmonic, ResponseDof};
     use flapmodal::design::Dof;
-    use flapmodal::dynamics::flexible::{
-        periodic_response, FlexibleModel, FlexibleOptions, FlexibleSetup,
-    };
+    use flapmodal::dynamics::flexible::{FlexibleModel, FlexibleOptions, FlexibleSetup};
+    use flapmodal::dynamics::integration::periodic_response;
     use flapmodal::harmonic::{analyze_at, FrfOptions, Method};
 
     let v = small_actuator();
