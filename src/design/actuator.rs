@@ -99,10 +99,13 @@ pub struct ActuatorSpec {
     pub unstressed_rocker_angle_deg: Option<f64>,
     /// Sections, materials and element counts of the three moving links.
     pub links: ActuatorLinks,
-    /// The flexible segment at the rocker's D end.
-    pub compliant_segment: CompliantSegment,
-    /// The wing.
-    pub wing: Wing,
+    /// The flexible segment at the rocker's D end; absent: a plain pin at D (the rocker hinged
+    /// to the fuselage by a revolute joint, no spring, no flexure — the `"pin"` model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compliant_segment: Option<CompliantSegment>,
+    /// The wing; absent: the rocker alone (a bench-top linkage, its load given as `payloads`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wing: Option<Wing>,
     /// The gear train holding the crank.
     #[serde(default)]
     pub drive: Drive,
@@ -370,7 +373,8 @@ pub struct ActuatorPoints {
     pub coupler_c: usize,
     pub rocker_c: usize,
     pub rocker_d: usize,
-    pub wing_tip: usize,
+    /// The wing spar's tip (leading edge); `None` without a wing.
+    pub wing_tip: Option<usize>,
 }
 
 /// The actuator turned into a plain design, with its mechanism report.
@@ -386,10 +390,11 @@ pub struct ExpandedActuator {
 }
 
 impl ActuatorSpec {
-    /// The aerodynamic model of the wing, if enabled.
+    /// The aerodynamic model of the wing, if enabled (and there is a wing: expansion refuses
+    /// `aerodynamics` without one).
     pub fn aerodynamics_model(&self) -> Option<crate::dynamics::aerodynamics::WingAerodynamics> {
         let a = self.aerodynamics.as_ref()?;
-        let w = &self.wing;
+        let w = self.wing.as_ref()?;
         Some(crate::dynamics::aerodynamics::WingAerodynamics {
             air_density: a.air_density,
             normal_force_coefficient: a.normal_force_coefficient,
@@ -402,7 +407,15 @@ impl ActuatorSpec {
 
     /// The compliant segment at D, if the actuator has one.
     pub fn compliant_segment_spec(&self) -> Option<&CompliantSegment> {
-        Some(&self.compliant_segment)
+        self.compliant_segment.as_ref()
+    }
+
+    /// How the FE model represents the rocker's joint at D: the segment's `model`, or
+    /// `"pin"` without a compliant segment.
+    pub fn segment_model(&self) -> SegmentModel {
+        self.compliant_segment
+            .as_ref()
+            .map_or(SegmentModel::Pin, |s| s.model)
     }
 
     /// The four-bar of the actuator.
@@ -479,29 +492,37 @@ impl Design {
         if let Some(cd) = act.drive.damping {
             c("drive.damping", cd)?;
         }
-        if let Some(eta) = act.compliant_segment.loss_factor {
-            super::damping::check_loss_factor(file, "actuator.compliant_segment.loss_factor", eta)?;
+        if let Some(seg) = &act.compliant_segment {
+            if let Some(eta) = seg.loss_factor {
+                super::damping::check_loss_factor(
+                    file,
+                    "actuator.compliant_segment.loss_factor",
+                    eta,
+                )?;
+            }
+            c("compliant_segment.length", seg.length)?;
+            c("compliant_segment.gamma", seg.gamma)?;
+            c(
+                "compliant_segment.stiffness_coefficient",
+                seg.stiffness_coefficient,
+            )?;
+            if seg.gamma > 1.0 {
+                return Err(Error::invalid(
+                    file,
+                    "actuator.compliant_segment.gamma",
+                    format!(
+                        "the characteristic radius factor must lie in (0, 1], found {}",
+                        seg.gamma
+                    ),
+                ));
+            }
         }
-        c("compliant_segment.length", act.compliant_segment.length)?;
-        c("compliant_segment.gamma", act.compliant_segment.gamma)?;
-        c(
-            "compliant_segment.stiffness_coefficient",
-            act.compliant_segment.stiffness_coefficient,
-        )?;
-        if act.compliant_segment.gamma > 1.0 {
-            return Err(Error::invalid(
-                file,
-                "actuator.compliant_segment.gamma",
-                format!(
-                    "the characteristic radius factor must lie in (0, 1], found {}",
-                    act.compliant_segment.gamma
-                ),
-            ));
+        if let Some(wing) = &act.wing {
+            c("wing.semi_span", wing.semi_span)?;
+            c("wing.root_chord", wing.root_chord)?;
+            c("wing.tip_chord", wing.tip_chord)?;
+            c("wing.thickness", wing.thickness)?;
         }
-        c("wing.semi_span", act.wing.semi_span)?;
-        c("wing.root_chord", act.wing.root_chord)?;
-        c("wing.tip_chord", act.wing.tip_chord)?;
-        c("wing.thickness", act.wing.thickness)?;
         if !act.crank_angle_deg.is_finite() {
             return Err(Error::invalid(
                 file,
@@ -533,6 +554,13 @@ impl Design {
             }
         }
         if let Some(a) = &act.aerodynamics {
+            if act.wing.is_none() {
+                return Err(Error::invalid(
+                    file,
+                    "actuator.aerodynamics",
+                    "the aerodynamic load acts on the wing, and this actuator has none (`actuator.wing` is absent): remove `aerodynamics` or add a wing",
+                ));
+            }
             for (path, v) in [
                 ("aerodynamics.air_density", a.air_density),
                 (
@@ -586,42 +614,52 @@ impl Design {
             section(&format!("{path}.section"), &l.section)?;
             material(&format!("{path}.material"), &l.material)?;
         }
-        let seg = &act.compliant_segment;
-        let seg_material = material("compliant_segment.material", &seg.material)?;
-        let seg_section = section("compliant_segment.section", &seg.section)?
-            .properties(seg_material.poisson_ratio)
-            .map_err(|source| Error::Element {
-                file: file.to_string(),
-                path: format!("sections.{}", seg.section),
-                source,
-            })?;
-        material("wing.material", &act.wing.material)?;
-        material("wing.spar_material", &act.wing.spar_material)?;
-        section("wing.spar_section", &act.wing.spar_section)?;
+        let seg = act.compliant_segment.as_ref();
+        let seg_model = act.segment_model();
+        // The segment's closed-form model (absent without a segment).
+        let mut segment = None;
+        let mut warnings = Vec::new();
+        if let Some(seg) = seg {
+            let seg_material = material("compliant_segment.material", &seg.material)?;
+            let seg_section = section("compliant_segment.section", &seg.section)?
+                .properties(seg_material.poisson_ratio)
+                .map_err(|source| Error::Element {
+                    file: file.to_string(),
+                    path: format!("sections.{}", seg.section),
+                    source,
+                })?;
+            let mut prbm = PrbmSegment::from_material(
+                seg.length,
+                seg_material,
+                seg_section.iz,
+                seg_section.extreme_fibre_y,
+            )
+            .map_err(|e| mech_err(file, "actuator.compliant_segment", e))?;
+            prbm.gamma = seg.gamma;
+            prbm.stiffness_coefficient = seg.stiffness_coefficient;
+            segment = Some(prbm);
+            warnings = segment_warnings(
+                act,
+                seg,
+                &SegmentGeometry::of(act.rocker, seg),
+                2.0 * seg_section.extreme_fibre_y,
+            );
+        }
+        if let Some(wing) = &act.wing {
+            material("wing.material", &wing.material)?;
+            material("wing.spar_material", &wing.spar_material)?;
+            section("wing.spar_section", &wing.spar_section)?;
+        }
 
         // Mechanism: closed forms first, so a linkage that cannot work is reported as such.
         let linkage = act.linkage().map_err(|e| mech_err(file, "actuator", e))?;
-        let mut segment = PrbmSegment::from_material(
-            seg.length,
-            seg_material,
-            seg_section.iz,
-            seg_section.extreme_fibre_y,
-        )
-        .map_err(|e| mech_err(file, "actuator.compliant_segment", e))?;
-        segment.gamma = seg.gamma;
-        segment.stiffness_coefficient = seg.stiffness_coefficient;
         let options = MechanismOptions {
             flapping_frequency_hz: act.flapping_frequency_hz,
             unstressed_rocker_angle_rad: act.unstressed_rocker_angle_deg.map(f64::to_radians),
             ..MechanismOptions::default()
         };
-        let mechanism = MechanismReport::build_with(&linkage, &segment, &options)
+        let mechanism = MechanismReport::build_with(&linkage, segment.as_ref(), &options)
             .map_err(|e| mech_err(file, "actuator", e))?;
-        let warnings = segment_warnings(
-            act,
-            &SegmentGeometry::of(act),
-            2.0 * seg_section.extreme_fibre_y,
-        );
         let theta2 = act.crank_angle_deg.to_radians();
         let pos = linkage
             .position(theta2, Circuit::Open)
@@ -637,10 +675,7 @@ impl Design {
         let toward_c = Vector3::new(0.0, c4, s4);
         let outward = -toward_c;
         let dv = Vector3::from(d);
-        let tip_le = dv + outward * act.wing.semi_span;
         let x_aft = Vector3::new(-1.0, 0.0, 0.0);
-        let tip_te = tip_le + x_aft * act.wing.tip_chord;
-        let root_te = dv + x_aft * act.wing.root_chord;
 
         let mut points: Vec<[f64; 3]> = Vec::new();
         let mut add = |p: [f64; 3]| {
@@ -654,9 +689,17 @@ impl Design {
         let coupler_c = add(cpt);
         let rocker_c = add(cpt);
         let rocker_d = add(d);
-        let wing_tip = add(tip_le.into());
-        let wing_tip_te = add(tip_te.into());
-        let wing_root_te = add(root_te.into());
+        // The wing's corners: spar tip (leading edge), tip and root trailing edges.
+        let wing_corners = act.wing.as_ref().map(|wing| {
+            let tip_le = dv + outward * wing.semi_span;
+            let tip_te = tip_le + x_aft * wing.tip_chord;
+            let root_te = dv + x_aft * wing.root_chord;
+            [
+                add(tip_le.into()),
+                add(tip_te.into()),
+                add(root_te.into()),
+            ]
+        });
 
         let hinge = [1.0, 0.0, 0.0];
         let link = |points: [usize; 2], spec: &LinkSpec, part: &str| BeamLine {
@@ -730,7 +773,7 @@ impl Design {
         }
 
         let rocker_spec = &act.links.rocker;
-        match seg.model {
+        match seg_model {
             SegmentModel::Pin => {
                 let ground_d = add(d);
                 beams.push(link([rocker_c, rocker_d], rocker_spec, part::ROCKER));
@@ -759,6 +802,7 @@ impl Design {
                 supports.push(ground_support(ground_d));
             }
             SegmentModel::Beam => {
+                let seg = seg.expect("the beam model belongs to a compliant segment");
                 // The rocker turns about its pivot at D as in the PRBM; the flexible segment is
                 // a real beam beside it (offset along x by the rocker's section height, so the
                 // two share no node): clamped to the fuselage (1 − γ)L behind D, its free end
@@ -773,7 +817,7 @@ impl Design {
                 supports.push(ground_support(ground_d));
                 let offset =
                     Vector3::new(rocker_offset(self, &rocker_spec.section, file)?, 0.0, 0.0);
-                let geometry = SegmentGeometry::of(act);
+                let geometry = SegmentGeometry::of(act.rocker, seg);
                 let junction = if geometry.junction_at_c {
                     Vector3::from(cpt)
                 } else {
@@ -822,79 +866,83 @@ impl Design {
             }
         }
 
-        let [span_divs, chord_divs] = act.wing.elements;
-        // A meshed wing brings its own membrane, spar and battens (placed below).
-        let beams_before_wing = beams.len();
-        beams.push(BeamLine {
-            points: [rocker_d, wing_tip],
-            section: act.wing.spar_section.clone(),
-            material: act.wing.spar_material.clone(),
-            elements: span_divs,
-            orientation: Some(hinge),
-            part: Some(part::WING_SPAR.to_string()),
-        });
-        if let Some(bat) = &act.wing.battens {
-            section("wing.battens.section", &bat.section)?;
-            material("wing.battens.material", &bat.material)?;
-            if span_divs == 0 {
-                // Without this, 0 % count == 0 passed and step_by(0) panicked (fuzz finding).
-                return Err(Error::invalid(
-                    file,
-                    "actuator.wing.elements",
-                    "the spanwise divisions must be at least 1, found 0",
-                ));
-            }
-            if bat.count == 0 || span_divs % bat.count != 0 {
-                return Err(Error::invalid(
-                    file,
-                    "actuator.wing.battens.count",
-                    format!(
-                        "must be at least 1 and divide the spanwise divisions ({span_divs}), found {}",
-                        bat.count
-                    ),
-                ));
-            }
-            let step = span_divs / bat.count;
-            for station in (0..=span_divs).step_by(step) {
-                let t = station as f64 / span_divs as f64;
-                let (le, te) = if station == 0 {
-                    (rocker_d, wing_root_te)
-                } else if station == span_divs {
-                    (wing_tip, wing_tip_te)
-                } else {
-                    let le = dv + outward * (act.wing.semi_span * t);
-                    let chord =
-                        act.wing.root_chord + (act.wing.tip_chord - act.wing.root_chord) * t;
-                    let te = le + x_aft * chord;
-                    (add(le.into()), add(te.into()))
-                };
-                beams.push(BeamLine {
-                    points: [le, te],
-                    section: bat.section.clone(),
-                    material: bat.material.clone(),
-                    elements: chord_divs,
-                    // Height out of the wing plane.
-                    orientation: Some(outward.cross(&x_aft).into()),
-                    part: Some(part::BATTENS.to_string()),
-                });
-            }
-        }
-        let mut shells = vec![ShellPatch {
-            points: [rocker_d, wing_tip, wing_tip_te, wing_root_te],
-            thickness: act.wing.thickness,
-            material: act.wing.material.clone(),
-            elements: [span_divs, chord_divs],
-            triangles: false,
-            diagonals: None,
-            part: Some(part::WING_MEMBRANE.to_string()),
-        }];
+        let mut shells = Vec::new();
         let mut mesh_files = self.mesh_files.clone();
-        if let Some(wing_mesh) = &act.wing.mesh {
-            beams.truncate(beams_before_wing);
-            shells.clear();
-            mesh_files.push(super::mesh_files::place_in_wing_frame(
-                wing_mesh, rocker_d, dv, outward, x_aft, file,
-            )?);
+        if let (Some(wing), Some([wing_tip, wing_tip_te, wing_root_te])) = (&act.wing, wing_corners)
+        {
+            let [span_divs, chord_divs] = wing.elements;
+            // A meshed wing brings its own membrane, spar and battens (placed below).
+            let beams_before_wing = beams.len();
+            beams.push(BeamLine {
+                points: [rocker_d, wing_tip],
+                section: wing.spar_section.clone(),
+                material: wing.spar_material.clone(),
+                elements: span_divs,
+                orientation: Some(hinge),
+                part: Some(part::WING_SPAR.to_string()),
+            });
+            if let Some(bat) = &wing.battens {
+                section("wing.battens.section", &bat.section)?;
+                material("wing.battens.material", &bat.material)?;
+                if span_divs == 0 {
+                    // Without this, 0 % count == 0 passed and step_by(0) panicked (fuzz finding).
+                    return Err(Error::invalid(
+                        file,
+                        "actuator.wing.elements",
+                        "the spanwise divisions must be at least 1, found 0",
+                    ));
+                }
+                if bat.count == 0 || span_divs % bat.count != 0 {
+                    return Err(Error::invalid(
+                        file,
+                        "actuator.wing.battens.count",
+                        format!(
+                            "must be at least 1 and divide the spanwise divisions ({span_divs}), found {}",
+                            bat.count
+                        ),
+                    ));
+                }
+                let step = span_divs / bat.count;
+                for station in (0..=span_divs).step_by(step) {
+                    let t = station as f64 / span_divs as f64;
+                    let (le, te) = if station == 0 {
+                        (rocker_d, wing_root_te)
+                    } else if station == span_divs {
+                        (wing_tip, wing_tip_te)
+                    } else {
+                        let le = dv + outward * (wing.semi_span * t);
+                        let chord =
+                            wing.root_chord + (wing.tip_chord - wing.root_chord) * t;
+                        let te = le + x_aft * chord;
+                        (add(le.into()), add(te.into()))
+                    };
+                    beams.push(BeamLine {
+                        points: [le, te],
+                        section: bat.section.clone(),
+                        material: bat.material.clone(),
+                        elements: chord_divs,
+                        // Height out of the wing plane.
+                        orientation: Some(outward.cross(&x_aft).into()),
+                        part: Some(part::BATTENS.to_string()),
+                    });
+                }
+            }
+            shells.push(ShellPatch {
+                points: [rocker_d, wing_tip, wing_tip_te, wing_root_te],
+                thickness: wing.thickness,
+                material: wing.material.clone(),
+                elements: [span_divs, chord_divs],
+                triangles: false,
+                diagonals: None,
+                part: Some(part::WING_MEMBRANE.to_string()),
+            });
+            if let Some(wing_mesh) = &wing.mesh {
+                beams.truncate(beams_before_wing);
+                shells.clear();
+                mesh_files.push(super::mesh_files::place_in_wing_frame(
+                    wing_mesh, rocker_d, dv, outward, x_aft, file,
+                )?);
+            }
         }
 
         // After the wing (its beams may be truncated by index above).
@@ -934,10 +982,13 @@ impl Design {
             rigid_links,
             joints,
             supports,
-            damping: segment_damping(self.damping.as_ref(), seg),
+            damping: match seg {
+                Some(seg) => segment_damping(self.damping.as_ref(), seg),
+                None => self.damping.clone(),
+            },
             dampers: Vec::new(),
             modes: self.modes,
-            compliant_joints: match seg.model {
+            compliant_joints: match seg_model {
                 SegmentModel::Pin => Vec::new(),
                 SegmentModel::Prbm | SegmentModel::Beam => vec![part::COMPLIANT_SEGMENT.into()],
             },
@@ -964,7 +1015,7 @@ impl Design {
                 coupler_c,
                 rocker_c,
                 rocker_d,
-                wing_tip,
+                wing_tip: wing_corners.map(|[tip, _, _]| tip),
             },
             warnings,
         }))
@@ -1006,17 +1057,16 @@ pub struct SegmentGeometry {
 }
 
 impl SegmentGeometry {
-    /// The placement for an actuator (no validation: γL ≤ c is checked by the mechanism
-    /// report).
-    pub fn of(act: &ActuatorSpec) -> Self {
-        let seg = &act.compliant_segment;
+    /// The placement of `seg` on a rocker of length `rocker` (m; no validation: γL ≤ c is
+    /// checked by the mechanism report).
+    pub fn of(rocker: f64, seg: &CompliantSegment) -> Self {
         let pseudo_rigid_link = seg.gamma * seg.length;
-        let junction_to_c = act.rocker - pseudo_rigid_link;
+        let junction_to_c = rocker - pseudo_rigid_link;
         Self {
             pseudo_rigid_link,
             pivot_offset: (1.0 - seg.gamma) * seg.length,
             junction_to_c,
-            junction_at_c: junction_to_c <= JUNCTION_AT_C_TOLERANCE * act.rocker,
+            junction_at_c: junction_to_c <= JUNCTION_AT_C_TOLERANCE * rocker,
         }
     }
 }
@@ -1140,8 +1190,12 @@ fn split_elements(total: usize, fraction: f64) -> [usize; 2] {
 }
 
 /// Warnings about the segment's placement that the PRBM cannot represent faithfully.
-fn segment_warnings(act: &ActuatorSpec, geometry: &SegmentGeometry, depth: f64) -> Vec<String> {
-    let seg = &act.compliant_segment;
+fn segment_warnings(
+    act: &ActuatorSpec,
+    seg: &CompliantSegment,
+    geometry: &SegmentGeometry,
+    depth: f64,
+) -> Vec<String> {
     let mut out = Vec::new();
     let element = act.rocker / act.links.rocker.elements.max(1) as f64;
     if !geometry.junction_at_c && geometry.junction_to_c < element {

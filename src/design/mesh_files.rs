@@ -260,7 +260,7 @@ impl Design {
         let wing = self
             .actuator
             .as_ref()
-            .and_then(|a| a.wing.mesh.clone())
+            .and_then(|a| a.wing.as_ref()?.mesh.clone())
             .map(|m| ("actuator.wing.mesh".to_string(), m));
         let entries: Vec<(String, MeshFile)> = self
             .mesh_files
@@ -303,7 +303,7 @@ impl Design {
         for (i, m) in loaded.into_iter().enumerate() {
             if i < n {
                 self.mesh_files[i].loaded = Some(m);
-            } else if let Some(w) = self.actuator.as_mut().and_then(|a| a.wing.mesh.as_mut()) {
+            } else if let Some(w) = self.actuator.as_mut().and_then(|a| a.wing.as_mut()?.mesh.as_mut()) {
                 w.loaded = Some(m);
             }
         }

@@ -435,7 +435,7 @@ impl Design {
         let wing_mesh = design
             .actuator
             .as_ref()
-            .is_some_and(|a| a.wing.mesh.is_some());
+            .is_some_and(|a| a.wing.as_ref().is_some_and(|w| w.mesh.is_some()));
         if !design.mesh_files.is_empty() || wing_mesh {
             let base = Path::new(file).parent().unwrap_or(Path::new(""));
             design.import_mesh_files(base, file)?;

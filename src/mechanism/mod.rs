@@ -228,6 +228,10 @@ pub struct MechanismReport {
     pub rocker_angular_velocity_max_abs_deg_s: f64,
     /// Largest |α₄| over the cycle, deg/s².
     pub rocker_angular_acceleration_max_abs_deg_s2: f64,
+    /// Whether the rocker has a compliant segment at D. Without one (a plain pin) the PRBM
+    /// quantities below — stiffness, deflection, potential energy, bending stress — are zero
+    /// and `exceeds_allowable_stress` is absent.
+    pub compliant_segment: bool,
     /// PRBM torsional spring constant k, N·m/rad.
     pub prbm_stiffness: f64,
     /// PRBM small-deflection tip stiffness k/(γL)², N/m.
@@ -261,7 +265,7 @@ impl MechanismReport {
     ) -> Result<Self, MechanismError> {
         Self::build_with(
             linkage,
-            segment,
+            Some(segment),
             &MechanismOptions {
                 flapping_frequency_hz,
                 ..MechanismOptions::default()
@@ -269,21 +273,25 @@ impl MechanismReport {
         )
     }
 
-    /// Report with explicit options. Errors unless the linkage is a crank-rocker and γL ≤ c.
+    /// Report with explicit options, for a rocker with the flexible `segment` at D or, with
+    /// `None`, a plain pin there (the PRBM fields zero). Errors unless the linkage is a
+    /// crank-rocker and γL ≤ c.
     pub fn build_with(
         linkage: &FourBar,
-        segment: &PrbmSegment,
+        segment: Option<&PrbmSegment>,
         options: &MechanismOptions,
     ) -> Result<Self, MechanismError> {
         linkage.require_crank_rocker()?;
-        segment.validate()?;
-        let prl = segment.pseudo_rigid_link_length();
-        // Relative slack so that a segment sized exactly as γL = c is accepted.
-        if prl > linkage.rocker * (1.0 + 1e-12) {
-            return Err(MechanismError::FlexureLongerThanRocker {
-                pseudo_rigid_link: prl,
-                rocker: linkage.rocker,
-            });
+        if let Some(segment) = segment {
+            segment.validate()?;
+            let prl = segment.pseudo_rigid_link_length();
+            // Relative slack so that a segment sized exactly as γL = c is accepted.
+            if prl > linkage.rocker * (1.0 + 1e-12) {
+                return Err(MechanismError::FlexureLongerThanRocker {
+                    pseudo_rigid_link: prl,
+                    rocker: linkage.rocker,
+                });
+            }
         }
         let limits = linkage.limit_positions()?;
         let cycle = linkage.cycle_analysis(options.flapping_frequency_hz, options.samples)?;
@@ -291,7 +299,10 @@ impl MechanismReport {
         let unstressed = options
             .unstressed_rocker_angle_rad
             .unwrap_or(0.5 * (limits.extended_rocker_angle + limits.folded_rocker_angle));
-        let prbm = segment.over_cycle(&cycle, unstressed)?;
+        let prbm = match segment {
+            Some(segment) => segment.over_cycle(&cycle, unstressed)?,
+            None => PrbmCycle::default(),
+        };
         let max_abs_w = cycle
             .rocker_angular_velocity_min_rad_s
             .abs()
@@ -316,8 +327,9 @@ impl MechanismReport {
             rocker_angular_acceleration_max_abs_deg_s2: cycle
                 .rocker_angular_acceleration_max_abs_rad_s2
                 .to_degrees(),
-            prbm_stiffness: segment.spring_constant(),
-            prbm_tip_stiffness: segment.small_deflection_tip_stiffness(),
+            compliant_segment: segment.is_some(),
+            prbm_stiffness: segment.map_or(0.0, PrbmSegment::spring_constant),
+            prbm_tip_stiffness: segment.map_or(0.0, PrbmSegment::small_deflection_tip_stiffness),
             unstressed_rocker_angle_deg: unstressed.to_degrees(),
             prbm_deflection_max_deg: prbm.deflection_max_abs_rad.to_degrees(),
             prbm_exceeds_validity_range: prbm.exceeds_validity_range,

@@ -273,7 +273,7 @@ impl PrbmSegment {
 }
 
 /// PRBM results over one crank turn (samples aligned with the [`CycleAnalysis`] samples).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct PrbmCycle {
     /// θ₄,₀: rocker angle at which the segment is straight and unstressed, rad.
     pub unstressed_rocker_angle_rad: f64,

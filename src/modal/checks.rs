@@ -34,6 +34,12 @@
 //! | compliant segment length | `actuator.compliant_segment.length` | 0.5 mm – 0.5 m | at most the rocker's scale |
 //! | membrane thickness | `actuator.wing.thickness` | 2 µm – 2 mm | PET films are 12–50 µm (docs/references.md) |
 //! | longest link / semi-span | `actuator` | 0.01 – 3 | a linkage in mm with a wing in m is 1000 times off |
+//!
+//! The wing rows and the longest-link ratio apply only with a wing, the segment row only
+//! with a compliant segment.
+//!
+//! | quantity | key | band | why |
+//! |---|---|---|---|
 //! | actuator total mass | `actuator` | 1 g – 1 kg | a 29 cm vehicle weighs 23 g, a 1.2 m ornithopter a few hundred g (docs/references.md) |
 //! | damping ratio of a computed mode | `damping` | ζ < 1 | an overdamped mode does not oscillate |
 
@@ -330,19 +336,23 @@ pub fn actuator_warnings(design: &Design, result: &ModalResult) -> Vec<String> {
     let Some(act) = &design.actuator else {
         return w;
     };
+    // Absent for the keys of an absent wing or compliant segment.
+    let wing = act.wing.as_ref();
     let value = |key: &str| match key {
-        "crank" => act.crank,
-        "coupler" => act.coupler,
-        "rocker" => act.rocker,
-        "ground" => act.ground,
-        "wing.semi_span" => act.wing.semi_span,
-        "wing.root_chord" => act.wing.root_chord,
-        "wing.tip_chord" => act.wing.tip_chord,
-        "compliant_segment.length" => act.compliant_segment.length,
-        _ => act.wing.thickness,
+        "crank" => Some(act.crank),
+        "coupler" => Some(act.coupler),
+        "rocker" => Some(act.rocker),
+        "ground" => Some(act.ground),
+        "wing.semi_span" => wing.map(|w| w.semi_span),
+        "wing.root_chord" => wing.map(|w| w.root_chord),
+        "wing.tip_chord" => wing.map(|w| w.tip_chord),
+        "compliant_segment.length" => act.compliant_segment.as_ref().map(|s| s.length),
+        _ => wing.map(|w| w.thickness),
     };
     for (key, what, band) in ACTUATOR_LENGTH_BANDS {
-        let v = value(key);
+        let Some(v) = value(key) else {
+            continue;
+        };
         if (band.0..=band.1).contains(&v) {
             continue;
         }
@@ -358,25 +368,32 @@ pub fn actuator_warnings(design: &Design, result: &ModalResult) -> Vec<String> {
         ));
     }
     let longest = act.crank.max(act.coupler).max(act.rocker).max(act.ground);
-    let ratio = longest / act.wing.semi_span;
-    if !(LINK_TO_SPAN_BAND.0..=LINK_TO_SPAN_BAND.1).contains(&ratio) {
-        w.push(format!(
-            "the longest link ({} m) is {} times actuator.wing.semi_span ({} m), outside {} – {}: are the link lengths and the wing in the same unit?",
-            num(longest),
-            num(ratio),
-            num(act.wing.semi_span),
-            num(LINK_TO_SPAN_BAND.0),
-            num(LINK_TO_SPAN_BAND.1)
-        ));
+    if let Some(wing) = wing {
+        let ratio = longest / wing.semi_span;
+        if !(LINK_TO_SPAN_BAND.0..=LINK_TO_SPAN_BAND.1).contains(&ratio) {
+            w.push(format!(
+                "the longest link ({} m) is {} times actuator.wing.semi_span ({} m), outside {} – {}: are the link lengths and the wing in the same unit?",
+                num(longest),
+                num(ratio),
+                num(wing.semi_span),
+                num(LINK_TO_SPAN_BAND.0),
+                num(LINK_TO_SPAN_BAND.1)
+            ));
+        }
     }
     let mass = result.total_mass;
     if !(ACTUATOR_MASS_BAND.0..=ACTUATOR_MASS_BAND.1).contains(&mass) {
         w.push(format!(
-            "the actuator's total mass is {} kg ({} g), outside the band of bird-scale flapping robots ({} g – {} kg): check the units of actuator.wing.thickness, the sections and the densities",
+            "the actuator's total mass is {} kg ({} g), outside the band of bird-scale flapping robots ({} g – {} kg): check the units of {}the sections, the densities and the payloads",
             num(mass),
             num(1e3 * mass),
             num(1e3 * ACTUATOR_MASS_BAND.0),
-            num(ACTUATOR_MASS_BAND.1)
+            num(ACTUATOR_MASS_BAND.1),
+            if wing.is_some() {
+                "actuator.wing.thickness, "
+            } else {
+                ""
+            }
         ));
     }
     w

@@ -45,7 +45,7 @@ impl ModelNames {
 
     /// Names for an expanded actuator: the four-bar's joints and the wing's corners, rotation
     /// axes through the rocker pivot D (the flapping axis is x through D), shapes scaled to the
-    /// wing tip.
+    /// wing tip — or, without a wing, to the rocker's far end C.
     pub fn actuator(expanded: &ExpandedActuator) -> Self {
         let p = &expanded.points;
         let mut points = vec![
@@ -53,22 +53,25 @@ impl ModelNames {
             ("B (crank–coupler joint)".to_string(), p.crank_b),
             ("C (coupler–rocker joint)".to_string(), p.rocker_c),
             ("D (rocker pivot)".to_string(), p.rocker_d),
-            ("wing tip (leading edge)".to_string(), p.wing_tip),
         ];
-        // The membrane's corners run D, tip leading edge, tip trailing edge, root trailing edge.
-        if let Some(m) = expanded.design.shells.iter().find(|s| {
-            s.part.as_deref() == Some(part::WING_MEMBRANE)
-                && s.points[0] == p.rocker_d
-                && s.points[1] == p.wing_tip
-        }) {
-            points.push(("wing tip (trailing edge)".to_string(), m.points[2]));
-            points.push(("wing root (trailing edge)".to_string(), m.points[3]));
+        if let Some(tip) = p.wing_tip {
+            points.push(("wing tip (leading edge)".to_string(), tip));
+            // The membrane's corners run D, tip leading edge, tip trailing edge, root trailing
+            // edge.
+            if let Some(m) = expanded.design.shells.iter().find(|s| {
+                s.part.as_deref() == Some(part::WING_MEMBRANE)
+                    && s.points[0] == p.rocker_d
+                    && s.points[1] == tip
+            }) {
+                points.push(("wing tip (trailing edge)".to_string(), m.points[2]));
+                points.push(("wing root (trailing edge)".to_string(), m.points[3]));
+            }
         }
         Self {
             actuator: true,
             points,
             rotation_origin: Some(p.rocker_d),
-            reference_point: Some(p.wing_tip),
+            reference_point: Some(p.wing_tip.unwrap_or(p.rocker_c)),
         }
     }
 

@@ -58,12 +58,18 @@ pub struct WingFrame {
 
 impl WingFrame {
     /// The frame of an actuator's wing as meshed: root and tip from the expanded geometry,
-    /// planform from the actuator section of `design`.
+    /// planform from the actuator section of `design`. Without a wing, the rocker's frame:
+    /// axis 1 along C → D continued (where a spar would run), "semi-span" the rocker length,
+    /// no planform (chords 0, so no common grid: shapes are compared node by node in this
+    /// frame), which still removes the rocker angle from the comparison.
     pub fn of_actuator(design: &Design, expanded: &ExpandedActuator) -> Self {
         let points = &expanded.design.points;
         let root = Vector3::from(points[expanded.points.rocker_d]);
-        let tip = Vector3::from(points[expanded.points.wing_tip]);
-        let wing = design.actuator.as_ref().map(|a| &a.wing);
+        let tip = match expanded.points.wing_tip {
+            Some(t) => Vector3::from(points[t]),
+            None => 2.0 * root - Vector3::from(points[expanded.points.rocker_c]),
+        };
+        let wing = design.actuator.as_ref().and_then(|a| a.wing.as_ref());
         let aft = Vector3::new(-1.0, 0.0, 0.0);
         Self::from_geometry(
             root,

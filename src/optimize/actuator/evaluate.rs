@@ -226,8 +226,11 @@ impl StructuralEvaluator {
     ) -> crate::design::Design {
         let mut design = self.requirements.design_for(x, name);
         if resolution == Resolution::Search {
-            if let (Some(a), Some(e)) = (design.actuator.as_mut(), self.plan.cycle.wing_elements) {
-                a.wing.elements = e;
+            if let (Some(w), Some(e)) = (
+                design.actuator.as_mut().and_then(|a| a.wing.as_mut()),
+                self.plan.cycle.wing_elements,
+            ) {
+                w.elements = e;
             }
         }
         design

@@ -126,10 +126,12 @@ pub struct ActuatorTemplate {
     pub crank_angle_deg: f64,
     /// Sections, materials and element counts of crank, coupler and rocker.
     pub links: ActuatorLinks,
-    /// The compliant segment without its length.
+    /// The compliant segment without its length (required: its length is a decision
+    /// variable and its stress a constraint).
     pub compliant_segment: SegmentTemplate,
-    /// The wing.
-    pub wing: Wing,
+    /// The wing; absent: the rocker alone (as in an actuator design).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wing: Option<Wing>,
     /// The gear train holding the crank.
     #[serde(default)]
     pub drive: Drive,
@@ -389,7 +391,7 @@ impl Requirements {
                 flapping_frequency_hz: self.flapping_frequency_hz,
                 unstressed_rocker_angle_deg: None,
                 links: t.links.clone(),
-                compliant_segment: CompliantSegment {
+                compliant_segment: Some(CompliantSegment {
                     length: x[3],
                     section: seg.section.clone(),
                     material: seg.material.clone(),
@@ -398,7 +400,7 @@ impl Requirements {
                     model: seg.model,
                     elements: seg.elements,
                     loss_factor: None,
-                },
+                }),
                 wing: t.wing.clone(),
                 drive: t.drive.clone(),
                 aerodynamics: None,
@@ -518,12 +520,14 @@ impl ActuatorTemplate {
                 "the compliant segment's material needs an allowable stress: the optimisation constrains the segment's bending stress".into(),
             ));
         }
-        material("wing.material", &self.wing.material)?;
-        material("wing.spar_material", &self.wing.spar_material)?;
-        section("wing.spar_section", &self.wing.spar_section)?;
-        if let Some(b) = &self.wing.battens {
-            section("wing.battens.section", &b.section)?;
-            material("wing.battens.material", &b.material)?;
+        if let Some(wing) = &self.wing {
+            material("wing.material", &wing.material)?;
+            material("wing.spar_material", &wing.spar_material)?;
+            section("wing.spar_section", &wing.spar_section)?;
+            if let Some(b) = &wing.battens {
+                section("wing.battens.section", &b.section)?;
+                material("wing.battens.material", &b.material)?;
+            }
         }
         if !self.crank_angle_deg.is_finite() {
             return Err(err(

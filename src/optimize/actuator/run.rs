@@ -173,7 +173,7 @@ pub fn optimize_actuator(
             ..problem.segment
         };
         let mechanism =
-            MechanismReport::build_with(&linkage, &segment, &options).map_err(|source| {
+            MechanismReport::build_with(&linkage, Some(&segment), &options).map_err(|source| {
                 Error::Mechanism {
                     file: file.to_string(),
                     path: "front".into(),
