@@ -517,6 +517,13 @@ impl Design {
                 ));
             }
         }
+        if act.compliant_segment.is_none() && act.unstressed_rocker_angle_deg.is_some() {
+            return Err(Error::invalid(
+                file,
+                "actuator.unstressed_rocker_angle_deg",
+                "is the compliant segment's unstressed angle, and this actuator has none (`actuator.compliant_segment` is absent: a plain pin at D): remove it or add the segment",
+            ));
+        }
         if let Some(wing) = &act.wing {
             c("wing.semi_span", wing.semi_span)?;
             c("wing.root_chord", wing.root_chord)?;
@@ -694,11 +701,7 @@ impl Design {
             let tip_le = dv + outward * wing.semi_span;
             let tip_te = tip_le + x_aft * wing.tip_chord;
             let root_te = dv + x_aft * wing.root_chord;
-            [
-                add(tip_le.into()),
-                add(tip_te.into()),
-                add(root_te.into()),
-            ]
+            [add(tip_le.into()), add(tip_te.into()), add(root_te.into())]
         });
 
         let hinge = [1.0, 0.0, 0.0];
@@ -911,8 +914,7 @@ impl Design {
                         (wing_tip, wing_tip_te)
                     } else {
                         let le = dv + outward * (wing.semi_span * t);
-                        let chord =
-                            wing.root_chord + (wing.tip_chord - wing.root_chord) * t;
+                        let chord = wing.root_chord + (wing.tip_chord - wing.root_chord) * t;
                         let te = le + x_aft * chord;
                         (add(le.into()), add(te.into()))
                     };

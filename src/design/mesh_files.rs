@@ -303,7 +303,11 @@ impl Design {
         for (i, m) in loaded.into_iter().enumerate() {
             if i < n {
                 self.mesh_files[i].loaded = Some(m);
-            } else if let Some(w) = self.actuator.as_mut().and_then(|a| a.wing.as_mut()?.mesh.as_mut()) {
+            } else if let Some(w) = self
+                .actuator
+                .as_mut()
+                .and_then(|a| a.wing.as_mut()?.mesh.as_mut())
+            {
                 w.loaded = Some(m);
             }
         }

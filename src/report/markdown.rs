@@ -158,6 +158,13 @@ fn mechanism_table(s: &mut String, m: &MechanismReport) {
         "| Rocker angular acceleration, max \\|α₄\\| | {} °/s² |",
         significant(m.rocker_angular_acceleration_max_abs_deg_s2, 4)
     );
+    if !m.compliant_segment {
+        let _ = writeln!(
+            s,
+            "| Compliant segment | none: a plain pin at D (no PRBM spring, elastic energy or segment stress) |\n"
+        );
+        return;
+    }
     let _ = writeln!(
         s,
         "| PRBM spring constant k | {} N·m/rad |",

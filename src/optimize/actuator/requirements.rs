@@ -258,6 +258,17 @@ impl Requirements {
             }
         }
         self.template.validate(file)?;
+        if self.template.wing.is_none()
+            && self
+                .structural
+                .as_ref()
+                .is_some_and(|st| st.cycle.wing_elements.is_some())
+        {
+            return Err(err(
+                "structural.cycle.wing_elements",
+                "the template has no wing (`template.wing` is absent), so there is no wing mesh to coarsen: remove `wing_elements`".into(),
+            ));
+        }
         self.structural_plan(file)?;
         // Materials, sections, damping and modes as a design file checks them, with the key
         // paths re-rooted at `template`.
