@@ -1,6 +1,7 @@
-//! The flapping-cycle analysis on the shipped baseline actuator whose `actuator` section (drive,
-//! flapping frequency, segment, wing, aerodynamics, gravity) carries 1–4 structure-aware
-//! mutations: parse → validate → expand → rigid inverse dynamics → kineto-elastodynamics on a
+//! The flapping-cycle analysis on the shipped baseline actuator — or the shipped bench-top
+//! rocker (no wing, a plain pin at D), or the baseline with its wing or its compliant segment
+//! removed — whose `actuator` section (drive, flapping frequency, segment, wing, aerodynamics,
+//! gravity, payloads) carries 1–4 structure-aware mutations: parse → validate → expand → rigid inverse dynamics → kineto-elastodynamics on a
 //! coarse setting (few steps and model angles, so each input runs in well under a second) →
 //! JSON. Never a panic; never a NaN/Inf in the result; errors are input errors naming the file.
 #![no_main]
@@ -12,10 +13,26 @@ use libfuzzer_sys::fuzz_target;
 use serde_json::{json, Value};
 
 const BASELINE: &str = include_str!("../../cases/baseline.json");
+const BENCHTOP: &str = include_str!("../../cases/benchtop-rocker.json");
 
 fuzz_target!(|data: &[u8]| {
+    // The starting design from the input's last byte (so most of the corpus keeps its meaning):
+    // 5 the bench-top rocker, 6 the baseline without its wing, 7 without its segment.
+    let start = data.last().map_or(0, |b| b % 8);
     let mut u = Unstructured::new(data);
-    let mut v: Value = serde_json::from_str(BASELINE).expect("shipped case parses");
+    let text = if start == 5 { BENCHTOP } else { BASELINE };
+    let mut v: Value = serde_json::from_str(text).expect("shipped case parses");
+    if let Some(act) = v["actuator"].as_object_mut() {
+        match start {
+            6 => {
+                act.remove("wing");
+            }
+            7 => {
+                act.remove("compliant_segment");
+            }
+            _ => {}
+        }
+    }
     // Optional sections the shipped case leaves out, so the mutations reach them too.
     if u.arbitrary::<bool>().unwrap_or(false) {
         v["actuator"]["aerodynamics"] =

@@ -16,7 +16,7 @@ use serde_json::{json, Map, Value};
 pub const FILE: &str = "fuzz-input.json";
 
 /// Designs shipped in `cases/` (the seeds of the structure-aware target).
-pub const SHIPPED_DESIGNS: [&str; 8] = [
+pub const SHIPPED_DESIGNS: [&str; 9] = [
     include_str!("../../cases/cantilever-beam.json"),
     include_str!("../../cases/free-free-beam.json"),
     include_str!("../../cases/frame-joint.json"),
@@ -25,6 +25,7 @@ pub const SHIPPED_DESIGNS: [&str; 8] = [
     include_str!("../../cases/baseline.json"),
     include_str!("../../cases/optimized.json"),
     include_str!("../../cases/baseline-adams.json"),
+    include_str!("../../cases/benchtop-rocker.json"),
 ];
 
 /// The shipped requirements file.

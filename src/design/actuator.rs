@@ -29,7 +29,14 @@
 //!     deflection vs γ K_Θ EI/L: 3.8 % with the defaults) and mass, so they agree to 2 % in
 //!     frequency with a free drive and to 1e-4 with the shipped drive stiffness.
 //!
-//!   A third choice, an ideal pin at D (`"pin"`), drops the compliance altogether.
+//!   A third choice, an ideal pin at D (`"pin"`), drops the compliance altogether. Without a
+//!   `compliant_segment` section the rocker is pinned at D exactly so (a bench-top linkage):
+//!   no spring, no flexure, no compliant joint; the mechanism report's PRBM quantities are
+//!   zero (`compliant_segment: false`), and nothing reports a segment energy share or stress.
+//! - The wing may be absent (the rocker alone, its load given as `payloads`): no spar, membrane
+//!   or battens; shapes are scaled at the rocker's far end C instead of the wing tip, and the
+//!   flapping-cycle output angle is the rocker's own angle at D. `aerodynamics` then is an
+//!   error (it loads the wing).
 //!   Not modelled: a rocker hung on the flexure alone, without the pivot at D. Such a wing
 //!   rides on the thin strip: fixed to the strip at D it turns by the strip's slope there,
 //!   0.35 Θ for an end-force-loaded cantilever (w′((1 − γ)L)/(Θ) = 3γξ(2 − ξ)/2, ξ = 1 − γ),
