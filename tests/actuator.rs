@@ -238,14 +238,15 @@ fn expanded_geometry_matches_the_closed_forms() {
         let span = num(&act["wing"]["semi_span"]);
         let dv = p(pts.rocker_d);
         let outward = (dv - cpt).normalize();
-        assert!((p(pts.wing_tip) - (dv + outward * span)).norm() <= 1e-14 * span);
+        let wing_tip = pts.wing_tip.expect("the actuator has a wing");
+        assert!((p(wing_tip) - (dv + outward * span)).norm() <= 1e-14 * span);
         let spar = ex
             .design
             .beams
             .iter()
             .find(|l| l.section == act["wing"]["spar_section"].as_str().unwrap())
             .expect("a spar beam line");
-        assert_eq!(spar.points, [pts.rocker_d, pts.wing_tip]);
+        assert_eq!(spar.points, [pts.rocker_d, wing_tip]);
 
         // Planform: the meshed shells cover the trapezoid ½(root + tip)·span, in one plane
         // containing the spar and the chordwise direction −x.
@@ -526,7 +527,7 @@ fn mechanism_mode_appears_without_drive_stiffness_and_disappears_with_it() {
     );
     assert!(a.result.modes[1].frequency_hz >= 20.0 * f_r);
     // The mode swings the wing as a rigid body about D: the tip moves by θ_D × semi-span.
-    let tip = a.mesh.point_nodes[ex.points.wing_tip].unwrap();
+    let tip = a.mesh.point_nodes[ex.points.wing_tip.expect("a wing")].unwrap();
     let u_tip = Vector3::from_column_slice(&a.shapes[0][6 * tip..6 * tip + 3]).norm();
     let span = num(&v["actuator"]["wing"]["semi_span"]);
     assert_relative_eq!(

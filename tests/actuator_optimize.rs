@@ -503,7 +503,10 @@ fn the_shipped_cases_are_what_the_shipped_requirements_produce() {
             (s.coupler, g.coupler),
             (s.rocker, g.rocker),
             (s.ground, g.ground),
-            (s.compliant_segment.length, g.compliant_segment.length),
+            (
+                s.compliant_segment.as_ref().unwrap().length,
+                g.compliant_segment.as_ref().unwrap().length,
+            ),
         ] {
             assert_relative_eq!(x, y, max_relative = 1e-12);
         }
@@ -514,7 +517,7 @@ fn the_shipped_cases_are_what_the_shipped_requirements_produce() {
                 act.crank = 0.0;
                 act.coupler = 0.0;
                 act.rocker = 0.0;
-                act.compliant_segment.length = 0.0;
+                act.compliant_segment.as_mut().unwrap().length = 0.0;
             }
         }
         assert_eq!(

@@ -373,7 +373,7 @@ fn frozen_linkage_under_harmonic_load_matches_frf() {
     // The harmonic load at the wing tip, in and out of the mechanism plane (N).
     let force = [0.3, 0.2, 1.0];
     let model0 = &fm.models[0];
-    let tip = model0.points.wing_tip;
+    let tip = model0.points.wing_tip.expect("the baseline has a wing");
     let tip_node = model0.mesh.point_nodes[tip].unwrap();
     let mut f_full = vec![0.0; fm.basis_full.nrows()];
     for (i, f) in force.iter().enumerate() {

@@ -126,7 +126,7 @@ fn stroke_tracking_agrees_with_sweep() {
         a.crank / a.ground,
         a.coupler / a.ground,
         a.rocker / a.ground,
-        a.compliant_segment.length,
+        a.compliant_segment.as_ref().unwrap().length,
     ];
     let tracked = evaluator.tracked_modes(x).expect("tracked");
     let design = r.design_for(x, "baseline-x");

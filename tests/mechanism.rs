@@ -561,7 +561,7 @@ fn mechanism_report_combines_the_models() {
     let wide = synthesize_crank_rocker(1.1, 66f64.to_radians(), 0.030)
         .unwrap()
         .linkage;
-    let r = MechanismReport::build_with(&wide, &s, &MechanismOptions::default()).unwrap();
+    let r = MechanismReport::build_with(&wide, Some(&s), &MechanismOptions::default()).unwrap();
     assert!(!r.transmission_angle_feasible);
     // Options deserialise with defaults.
     let o: MechanismOptions = serde_json::from_str("{\"flapping_frequency_hz\": 6.0}").unwrap();

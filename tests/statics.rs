@@ -576,7 +576,9 @@ fn actuator_sags_under_gravity() {
     let a = statics::analyze_design(&d, "baseline-gravity").unwrap();
     let r = &a.result;
     assert!(relative(r.reaction.force[2], r.total_mass * 9.81).abs() < 1e-9);
-    let tip = r.points[expanded.points.wing_tip].displacement.unwrap();
+    let tip = r.points[expanded.points.wing_tip.expect("a wing")]
+        .displacement
+        .unwrap();
     println!(
         "baseline under gravity: spar tip displacement {tip:?} m, largest {:.4e} m at {:?}, spar stress {:?} Pa, membrane von Mises {:.4e} Pa, strain energy {:.4e} J",
         r.max_displacement,
