@@ -8,6 +8,8 @@
 //! ρ 2700 kg/m³, 6 mm wide in the mechanism plane, 4 mm along the joint axis), a 15/55/40/60 mm
 //! crank-rocker, a 50 g payload (1e-6 kg·m²) at the rocker's end C, a 2 N·m/rad drive.
 
+mod common;
+
 use std::f64::consts::TAU;
 use std::process::{Command, Output};
 
@@ -426,4 +428,28 @@ fn schema_makes_wing_and_segment_optional() {
         .collect();
     assert!(required.contains(&"links"), "{required:?}");
     assert!(!required.contains(&"wing") && !required.contains(&"compliant_segment"));
+}
+
+/// CalculiX 2.20 on the exported deck of the wingless, pinned case (another code; its beams
+/// are expanded into bricks, its joints into knots): mode 1, the linkage on the drive spring,
+/// agrees to the band of the shipped actuator's cross-check in `tests/export_calculix.rs` —
+/// ccx's beam bending accuracy (≤ 0.5 %) plus the knots' local stiffening (≤ 1.6 %): 3 %.
+#[test]
+fn ccx_agrees_on_the_first_mode_of_the_exported_deck() {
+    if !common::ccx::available("ccx_agrees_on_the_first_mode_of_the_exported_deck") {
+        return;
+    }
+    let d = design(&case_json());
+    let ex = d.expand_actuator("benchtop.json").unwrap().unwrap();
+    let mesh = flapmodal::mesh::Mesh::generate(&ex.design, "benchtop.json").unwrap();
+    let deck = flapmodal::export::write_inp(&ex.design, &mesh, 6, "benchtop.json").unwrap();
+    let dat = common::ccx::run(&deck);
+    let ccx = common::ccx::frequencies(&dat);
+    let ours = analyze_design(&d, "benchtop.json", &AnalysisOptions::default()).unwrap();
+    println!("bench-top rocker: mode, ccx Hz, flapmodal Hz");
+    for (i, (c, m)) in ccx.iter().zip(&ours.result.modes).enumerate() {
+        println!("  {:2} {c:12.5} {:12.5}", i + 1, m.frequency_hz);
+    }
+    let f1 = ours.result.modes[0].frequency_hz;
+    assert!((ccx[0] - f1).abs() <= 0.03 * f1, "ccx {} vs {f1}", ccx[0]);
 }
