@@ -33,16 +33,16 @@
 //!   `compliant_segment` section the rocker is pinned at D exactly so (a bench-top linkage):
 //!   no spring, no flexure, no compliant joint; the mechanism report's PRBM quantities are
 //!   zero (`compliant_segment: false`), and nothing reports a segment energy share or stress.
-//! - The wing may be absent (the rocker alone, its load given as `payloads`): no spar, membrane
-//!   or battens; shapes are scaled at the rocker's far end C instead of the wing tip, and the
-//!   flapping-cycle output angle is the rocker's own angle at D. `aerodynamics` then is an
-//!   error (it loads the wing).
 //!   Not modelled: a rocker hung on the flexure alone, without the pivot at D. Such a wing
 //!   rides on the thin strip: fixed to the strip at D it turns by the strip's slope there,
 //!   0.35 Θ for an end-force-loaded cantilever (w′((1 − γ)L)/(Θ) = 3γξ(2 − ξ)/2, ξ = 1 − γ),
 //!   so it would flap 18° instead of ψ = 50°, and its lowest mode falls to 3.4 Hz on the
 //!   shipped baseline (below the 4.5 Hz flapping frequency), the strip's bending its only
 //!   stiffness; a rigid rocker fixed to the strip's tip at C swings about C at 1.9 Hz.
+//! - The wing may be absent (the rocker alone, its load given as `payloads`): no spar, membrane
+//!   or battens; shapes are scaled at the rocker's far end C instead of the wing tip, and the
+//!   flapping-cycle output angle is the rocker's own angle at D. `aerodynamics` then is an
+//!   error (it loads the wing).
 //! - The drive holds the crank about A: a torsional spring of the gear train's stiffness, or
 //!   locked (crank clamped), or free. With a free drive the linkage's motion is resisted only
 //!   by the compliant segment: the linkage swings on its kinematic degree of freedom at about
