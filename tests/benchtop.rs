@@ -338,17 +338,37 @@ fn first_mode_is_the_rigid_linkage_on_the_drive_spring() {
     assert!(a.wing_frame.is_some());
 }
 
-/// The shipped case runs through `analyze` and `cycle` from the command line.
+/// The shipped case runs through every command from the command line: `analyze`, `cycle`,
+/// `sweep`, `compare` (with itself, `--cycle`, and with the winged baseline), `export`, and
+/// with gravity added `static` and `buckle`.
 #[test]
-fn shipped_case_runs_analyze_and_cycle() {
+fn shipped_case_runs_every_command() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().to_str().unwrap();
-    for cmd in ["analyze", "cycle"] {
-        let o = flapmodal(&[cmd, "cases/benchtop-rocker.json", "--out", out]);
+    let mut loaded = case_json();
+    loaded["name"] = json!("benchtop-gravity");
+    loaded["loads"] = json!({ "gravity": [0.0, 0.0, -9.81] });
+    let loaded_path = tmp.path().join("benchtop-gravity.json");
+    std::fs::write(&loaded_path, loaded.to_string()).unwrap();
+    let loaded_path = loaded_path.to_str().unwrap();
+    let deck = tmp.path().join("benchtop.inp");
+    let case = "cases/benchtop-rocker.json";
+    let runs: [Vec<&str>; 8] = [
+        vec!["analyze", case, "--out", out],
+        vec!["cycle", case, "--out", out],
+        vec!["sweep", case, "--out", out],
+        vec!["compare", case, case, "--cycle", "--out", out],
+        vec!["compare", case, "cases/baseline.json", "--out", out],
+        vec!["export", case, "--inp", deck.to_str().unwrap()],
+        vec!["static", loaded_path, "--out", out],
+        vec!["buckle", loaded_path, "--out", out],
+    ];
+    for args in &runs {
+        let o = flapmodal(args);
         assert_eq!(
             o.status.code(),
             Some(0),
-            "{cmd}: {}",
+            "{args:?}: {}",
             String::from_utf8_lossy(&o.stderr)
         );
     }
@@ -385,7 +405,8 @@ fn keys_that_need_a_wing_or_a_segment_are_refused_without_them() {
     expect_invalid(&v, "actuator.unstressed_rocker_angle_deg");
 }
 
-/// The optimiser's template may omit the wing (its designs are then wingless), but then a
+/// The optimiser's template may omit the wing (its designs are then wingless, and `optimize`
+/// with the modal `structural` section of `cases/requirements-dynamics.json` runs), but then a
 /// coarser search wing mesh means nothing: an error naming `structural.cycle.wing_elements`.
 #[test]
 fn requirements_without_a_wing() {
@@ -401,6 +422,26 @@ fn requirements_without_a_wing() {
     let d = r.design_for([0.3, 0.9, 0.7, 0.02], "x");
     assert!(d.actuator.as_ref().unwrap().wing.is_none());
     d.expand_actuator("req.json").unwrap().unwrap();
+    // The whole optimisation runs on the wingless template (a small population).
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("req.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    let o = flapmodal(&[
+        "optimize",
+        path.to_str().unwrap(),
+        "--population",
+        "8",
+        "--generations",
+        "3",
+        "--out",
+        tmp.path().join("opt").to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     v["structural"]["cycle"] = json!({ "wing_elements": [8, 2] });
     let e = flapmodal::optimize::actuator::Requirements::from_json_str(&v.to_string(), "req.json")
         .unwrap_err()
