@@ -235,7 +235,7 @@ fn the_shipped_baseline_passes_the_plausibility_bands_and_reports_its_flapping_i
     let axes = &a.result.rotation_axes;
     assert_eq!(axes.through, "D (rocker pivot)");
     assert_eq!(axes.flapping_axis.as_deref(), Some("rx"));
-    // D sits at (0, d, 0) (the actuator's frame, src/design/actuator.rs).
+    // D sits at (0, d, 0) (the actuator's frame, src/design/actuator/mod.rs).
     assert_eq!(axes.origin, [0.0, 0.03, 0.0]);
     let m1 = &a.result.modes[0];
     eprintln!(
