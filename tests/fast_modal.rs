@@ -112,6 +112,10 @@ fn stroke_tracking_agrees_with_sweep() {
     let text = std::fs::read_to_string("cases/requirements-dynamics.json").expect("case");
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["hold_nominal"] = false.into();
+    // The flapping mode over the stroke (the case's own objectives are cycle quantities).
+    v["structural"]["objectives"] = serde_json::json!([
+        { "quantity": "frequency_hz", "mode": 1, "over": "stroke", "sense": "max" }
+    ]);
     v["structural"]["stroke_angles"] = 8.into();
     let r = Requirements::from_json_str(&v.to_string(), "req.json").expect("valid");
     let plan = r
