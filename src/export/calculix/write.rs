@@ -292,46 +292,22 @@ impl Writer<'_> {
                 "** beam line beams[{li}]: section {:?}, material {:?}",
                 design.beams[li].section, design.beams[li].material
             );
-            let regular: Vec<usize> = elements
-                .iter()
-                .copied()
-                .filter(|e| !twin_beams.contains(e))
-                .collect();
-            let doubled: Vec<usize> = elements
-                .iter()
-                .copied()
-                .filter(|e| twin_beams.contains(e))
-                .collect();
-            let mut block = |name: String,
-                             list: &[usize],
-                             half: bool,
-                             offset: bool,
-                             w: &mut String| {
-                if list.is_empty() {
-                    return;
-                }
-                let _ = writeln!(w, "*ELEMENT, TYPE={}, ELSET={name}", kind.element_type());
-                for &e in list {
+            element_blocks(
+                w,
+                &mut next_element,
+                &mut beam_sets,
+                ("BEAM", li),
+                kind.element_type(),
+                elements,
+                |e| twin_beams.contains(&e),
+                |e| {
                     let b = &mesh.beams[e];
-                    let _ = match beam_midside[e] {
-                        Some(m) => writeln!(
-                            w,
-                            "{next_element}, {}, {}, {}",
-                            b.nodes[0] + 1,
-                            m + 1,
-                            b.nodes[1] + 1
-                        ),
-                        None => {
-                            writeln!(w, "{next_element}, {}, {}", b.nodes[0] + 1, b.nodes[1] + 1)
-                        }
-                    };
-                    next_element += 1;
-                }
-                beam_sets.push((name, li, half, offset));
-            };
-            block(format!("BEAM_{li}"), &regular, false, false, w);
-            block(format!("BEAM_{li}_KNOT"), &doubled, true, false, w);
-            block(format!("BEAM_{li}_KNOT_TWIN"), &doubled, true, true, w);
+                    match beam_midside[e] {
+                        Some(m) => vec![b.nodes[0], m, b.nodes[1]],
+                        None => vec![b.nodes[0], b.nodes[1]],
+                    }
+                },
+            );
         }
         let mut shell_sets: Vec<(String, usize, bool, bool)> = Vec::new();
         let mut patch_elements: Vec<Vec<usize>> = vec![Vec::new(); design.shells.len()];
@@ -348,56 +324,29 @@ impl Writer<'_> {
                 num(design.shells[pi].thickness),
                 design.shells[pi].material
             );
-            let regular: Vec<usize> = elements
-                .iter()
-                .copied()
-                .filter(|e| !twin_shells.contains(e))
-                .collect();
-            let doubled: Vec<usize> = elements
-                .iter()
-                .copied()
-                .filter(|e| twin_shells.contains(e))
-                .collect();
-            let mut block =
-                |name: String, list: &[usize], half: bool, offset: bool, w: &mut String| {
-                    if list.is_empty() {
-                        return;
+            // S8R with quadratic triangles in the model (midsides on every shell edge), else S4.
+            let quad_type = if mesh.triangles.is_empty() {
+                "S4"
+            } else {
+                "S8R"
+            };
+            element_blocks(
+                w,
+                &mut next_element,
+                &mut shell_sets,
+                ("SHELL", pi),
+                quad_type,
+                elements,
+                |e| twin_shells.contains(&e),
+                |e| {
+                    let n = mesh.shells[e].nodes;
+                    match quad_midside[e] {
+                        // S8R: the corners, then the midsides of edges 1–2, 2–3, 3–4, 4–1.
+                        Some(m) => vec![n[0], n[1], n[2], n[3], m[0], m[1], m[2], m[3]],
+                        None => n.to_vec(),
                     }
-                    let quadratic = !mesh.triangles.is_empty();
-                    let kind = if quadratic { "S8R" } else { "S4" };
-                    let _ = writeln!(w, "*ELEMENT, TYPE={kind}, ELSET={name}");
-                    for &e in list {
-                        let n = mesh.shells[e].nodes;
-                        let _ = match quad_midside[e] {
-                            // S8R: the corners, then the midsides of edges 1–2, 2–3, 3–4, 4–1.
-                            Some(m) => writeln!(
-                                w,
-                                "{next_element}, {}, {}, {}, {}, {}, {}, {}, {}",
-                                n[0] + 1,
-                                n[1] + 1,
-                                n[2] + 1,
-                                n[3] + 1,
-                                m[0] + 1,
-                                m[1] + 1,
-                                m[2] + 1,
-                                m[3] + 1
-                            ),
-                            None => writeln!(
-                                w,
-                                "{next_element}, {}, {}, {}, {}",
-                                n[0] + 1,
-                                n[1] + 1,
-                                n[2] + 1,
-                                n[3] + 1
-                            ),
-                        };
-                        next_element += 1;
-                    }
-                    shell_sets.push((name, pi, half, offset));
-                };
-            block(format!("SHELL_{pi}"), &regular, false, false, w);
-            block(format!("SHELL_{pi}_KNOT"), &doubled, true, false, w);
-            block(format!("SHELL_{pi}_KNOT_TWIN"), &doubled, true, true, w);
+                },
+            );
         }
         let mut patch_triangles: Vec<Vec<usize>> = vec![Vec::new(); design.shells.len()];
         for (e, t) in mesh.triangles.iter().enumerate() {
@@ -413,35 +362,20 @@ impl Writer<'_> {
                 num(design.shells[pi].thickness),
                 design.shells[pi].material
             );
-            let (doubled, regular): (Vec<usize>, Vec<usize>) =
-                elements.iter().partition(|e| twin_triangles.contains(e));
-            let mut block =
-                |name: String, list: &[usize], half: bool, offset: bool, w: &mut String| {
-                    if list.is_empty() {
-                        return;
-                    }
-                    let _ = writeln!(w, "*ELEMENT, TYPE=S6, ELSET={name}");
-                    for &e in list {
-                        // S6: the corners, then the midsides of edges 1–2, 2–3, 3–1.
-                        let n = mesh.triangles[e].nodes;
-                        let m = triangle_midside[e];
-                        let _ = writeln!(
-                            w,
-                            "{next_element}, {}, {}, {}, {}, {}, {}",
-                            n[0] + 1,
-                            n[1] + 1,
-                            n[2] + 1,
-                            m[0] + 1,
-                            m[1] + 1,
-                            m[2] + 1
-                        );
-                        next_element += 1;
-                    }
-                    shell_sets.push((name, pi, half, offset));
-                };
-            block(format!("TRI_{pi}"), &regular, false, false, w);
-            block(format!("TRI_{pi}_KNOT"), &doubled, true, false, w);
-            block(format!("TRI_{pi}_KNOT_TWIN"), &doubled, true, true, w);
+            element_blocks(
+                w,
+                &mut next_element,
+                &mut shell_sets,
+                ("TRI", pi),
+                "S6",
+                elements,
+                |e| twin_triangles.contains(&e),
+                |e| {
+                    // S6: the corners, then the midsides of edges 1–2, 2–3, 3–1.
+                    let (n, m) = (mesh.triangles[e].nodes, triangle_midside[e]);
+                    vec![n[0], n[1], n[2], m[0], m[1], m[2]]
+                },
+            );
         }
         for &(i, pm) in masses {
             let node = point_node(mesh, pm.point, file, &format!("point_masses[{i}].point"))?;
@@ -768,5 +702,48 @@ impl Writer<'_> {
             }
         }
         Ok(())
+    }
+}
+
+/// A feature's elements as up to three `*ELEMENT` blocks, numbered from `next_element`:
+/// `PREFIX_i` (the regular elements), `PREFIX_i_KNOT` and `PREFIX_i_KNOT_TWIN` (the doubled
+/// elements at a knot, [`DeckPlan`]'s twins: each half, the twin on the offset nodes), each
+/// recorded in `sets` as (name, feature, half, offset). Empty blocks are left out.
+#[allow(clippy::too_many_arguments)]
+fn element_blocks(
+    w: &mut String,
+    next_element: &mut usize,
+    sets: &mut Vec<(String, usize, bool, bool)>,
+    (prefix, feature): (&str, usize),
+    element_type: &str,
+    elements: &[usize],
+    is_doubled: impl Fn(usize) -> bool,
+    nodes: impl Fn(usize) -> Vec<usize>,
+) {
+    let (doubled, regular): (Vec<usize>, Vec<usize>) =
+        elements.iter().partition(|&&e| is_doubled(e));
+    for (name, list, half, offset) in [
+        (format!("{prefix}_{feature}"), &regular, false, false),
+        (format!("{prefix}_{feature}_KNOT"), &doubled, true, false),
+        (
+            format!("{prefix}_{feature}_KNOT_TWIN"),
+            &doubled,
+            true,
+            true,
+        ),
+    ] {
+        if list.is_empty() {
+            continue;
+        }
+        let _ = writeln!(w, "*ELEMENT, TYPE={element_type}, ELSET={name}");
+        for &e in list {
+            let _ = write!(w, "{next_element}");
+            for n in nodes(e) {
+                let _ = write!(w, ", {}", n + 1);
+            }
+            w.push('\n');
+            *next_element += 1;
+        }
+        sets.push((name, feature, half, offset));
     }
 }
