@@ -64,29 +64,76 @@ fn designs() -> Vec<Design> {
     out
 }
 
+/// Frequencies within 1e-9 relative: the fast path stops at a relative residual of
+/// `FAST_TOLERANCE` = 1e-5, and a Rayleigh quotient's relative error is about the residual
+/// squared (measured, see `FAST_TOLERANCE`), 1e-10; `analyze`'s own Lanczos pairs are converged
+/// further. Shapes: the angle between a residual-r Ritz vector and the eigenvector is about
+/// r / relative gap (Davis–Kahan; the nearest gap of the 3 wanted modes to the 4th is about
+/// 5 %), so 1 − MAC ≈ (1e-5 / 0.05)² = 4e-8; checked at 1e-6.
 #[test]
 fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
     let designs = designs();
     let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
+    let mut worst = 0.0f64;
     for d in &designs {
-        let expected = analyze_frequencies(d);
+        let options = AnalysisOptions {
+            modes: Some(MODES),
+            ..Default::default()
+        };
+        let analysis = modal::analyze_design(d, "test", &options).expect("analysis");
         let got = fast
             .evaluate(&expanded(d), "test")
             .expect("fast evaluation");
         assert_eq!(got.frequencies_hz.len(), MODES);
-        for (k, (f, e)) in got.frequencies_hz.iter().zip(&expected).enumerate() {
+        for (k, (f, mode)) in got
+            .frequencies_hz
+            .iter()
+            .zip(&analysis.result.modes)
+            .enumerate()
+        {
+            let e = mode.frequency_hz;
             let rel = ((f - e) / e).abs();
+            worst = worst.max(rel);
             assert!(
                 rel <= 1e-9,
                 "{} mode {}: fast {f} Hz, analyze {e} Hz (rel {rel:e})",
                 d.name,
                 k + 1
             );
+            let shape = got.full_shape(fast.reduction(), k);
+            let mac = flapmodal::modal::mac::mac(&shape, &analysis.shapes[k]);
+            assert!(mac >= 1.0 - 1e-6, "{} mode {}: MAC {mac}", d.name, k + 1);
         }
         assert!(got
             .residuals
             .iter()
             .all(|r| *r <= flapmodal::modal::fast::FAST_TOLERANCE));
+        // Every design shares the template's wing: each of its shell elements is the
+        // reference's turned with the rocker, so the rotation shortcut is what was checked.
+        assert_eq!(
+            got.rotated_shells,
+            analysis.mesh.shells.len(),
+            "{}: shells rotated from the reference",
+            d.name
+        );
+    }
+    eprintln!("largest relative frequency difference fast vs analyze: {worst:e}");
+}
+
+/// A wing of another membrane thickness is not a rigid motion of the reference's elements:
+/// every shell is computed afresh, and the frequencies still equal `analyze`'s (tolerance as
+/// above).
+#[test]
+fn shells_of_another_section_are_computed_not_rotated() {
+    let designs = designs();
+    let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
+    let mut other = designs[0].clone();
+    other.actuator.as_mut().unwrap().wing.thickness *= 1.2;
+    other.actuator.as_mut().unwrap().crank_angle_deg = 120.0;
+    let got = fast.evaluate(&expanded(&other), "test").expect("fast");
+    assert_eq!(got.rotated_shells, 0);
+    for (f, e) in got.frequencies_hz.iter().zip(analyze_frequencies(&other)) {
+        assert!(((f - e) / e).abs() <= 1e-9, "fast {f} Hz, analyze {e} Hz");
     }
 }
 

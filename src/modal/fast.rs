@@ -19,38 +19,48 @@
 //! block of every solve. A design whose topology or constraint equations differ from the
 //! reference is refused ([`FastModalError::Topology`]); the caller analyses it in full.
 //!
-//! Per design: mesh generation, the element matrices (links and the turned wing change with
-//! every design), the planned scatter, one numeric factorization and a few subspace
-//! iterations. Left out against `analyze`: report quantities (participation, strain energy
+//! Per design: mesh generation, the element matrices — the links' computed afresh (their
+//! lengths and angles change with every design), the wing's shell elements rotated from the
+//! reference's when their nodes are a rigid motion of the reference's ([`ShellReference`]:
+//! the wing only turns with the rocker) — the planned scatter, one numeric factorization and
+//! a few restarts of the block Krylov iteration from a start block near the wanted modes. Left out against `analyze`: report quantities (participation, strain energy
 //! shares, scaled shapes), backward errors on the assembled matrices and the Sturm check; the
 //! final front of an optimisation is re-analysed in full by `analyze`, which checks all of
 //! them. Rigid-body modes are not classified (the actuators of the search are held by their
 //! drive and have none); a mode with `λ ≤ 0` gets frequency 0.
 
 use std::f64::consts::PI;
+use std::time::Instant;
 
 use faer::Mat;
+use nalgebra::{Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::assembly::constraints::{self, ConstraintEquation, Reduction};
 use crate::assembly::{with_beam_element, with_shell_element};
 use crate::design::Design;
+use crate::element::shell::ShellElement;
 use crate::element::DOFS_PER_NODE;
 use crate::error::Error;
 use crate::mesh::Mesh;
 use crate::solve::fixed_pattern::FixedPatternEigen;
 use crate::solve::SolveError;
 
-/// Relative residual every returned pair meets. The eigenvalue error is of the order of its
-/// square times λ/gap (Rayleigh-quotient bound, Parlett, *The Symmetric Eigenvalue Problem*,
-/// §11-7): about 1e-12 × 15 for the wing's membrane cluster (gap ≈ 7 %), far below the 1e-9
-/// agreement with `analyze` the tests check.
-pub const FAST_TOLERANCE: f64 = 1e-6;
+/// Relative residual every returned pair meets. The eigenvalues are Rayleigh quotients, whose
+/// error is of the order of the residual squared (Parlett, *The Symmetric Eigenvalue Problem*,
+/// §11-7): measured on the shipped actuator, the relative eigenvalue error of a pair with
+/// residual r is about r² (r = 7e-6 → 5e-11, 5.5e-5 → 2.6e-9, 1.7e-4 → 3e-8, against the
+/// converged value), so 1e-5 gives frequencies within about 1e-10 of the exact pencil's, ten
+/// times below the 1e-9 agreement with `analyze` the tests check.
+pub const FAST_TOLERANCE: f64 = 1e-5;
 
-/// Vectors per Krylov block beyond the wanted modes: the block spans the wanted modes and a
-/// few neighbours of the reference design.
-pub const EXTRA_VECTORS: usize = 3;
+/// Vectors per Krylov block beyond the wanted modes: the block spans the wanted modes and
+/// their nearest neighbours of the reference design. Measured on the stroke evaluation of the
+/// shipped actuator (3 modes, 8 crank angles, tolerance 1e-5), vectors solved per evaluation:
+/// 1 extra × 3 blocks 35, 2 × 3 41, 2 × 2 41, 3 × 2 47, 3 × 3 49, 5 × 2 57; 2 × 3 is taken
+/// (one extra vector alone makes a start block deficient in a wanted mode too likely).
+pub const EXTRA_VECTORS: usize = 2;
 
 /// Why a fast evaluation did not give modes.
 #[derive(Debug)]
@@ -85,6 +95,24 @@ pub struct FastModes {
     pub iterations: usize,
     /// The converged subspace, a start block for a neighbouring design ([`FastModal::evaluate_from`]).
     pub block: Mat<f64>,
+    /// Wall time of each stage of this evaluation.
+    pub seconds: FastStageSeconds,
+    /// Shell elements whose matrices were rotated from the reference's (the others were
+    /// computed).
+    pub rotated_shells: usize,
+}
+
+/// Wall time of the stages of one fast evaluation, s.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FastStageSeconds {
+    /// Mesh generation and the topology check.
+    pub mesh: f64,
+    /// Element, point-mass and spring matrices.
+    pub elements: f64,
+    /// The planned scatter into the reduced matrices.
+    pub assembly: f64,
+    /// Numeric factorization and the block Krylov iterations.
+    pub solve: f64,
 }
 
 /// Where the entries of one element matrix go: `(entry of the column-major element matrix,
@@ -104,6 +132,8 @@ struct Topology {
 struct Contributions {
     k: Vec<Vec<f64>>,
     m: Vec<Vec<f64>>,
+    /// Shell elements rotated from the reference's instead of computed.
+    rotated_shells: usize,
 }
 
 /// The reusable structure of a family of designs.
@@ -115,6 +145,116 @@ pub struct FastModal {
     solver: FixedPatternEigen,
     /// The reference design's converged block: start of every solve.
     start: Mat<f64>,
+    /// The reference's shell elements, reused under a rigid rotation.
+    shells: Vec<ShellReference>,
+}
+
+/// Relative tolerance of the rigid-motion test of [`ShellReference::rotation_to`]: edge vectors
+/// that differ from the rotated reference's by more than this fraction of the longest edge
+/// make the element be computed afresh. Coordinates carry round-off of about 1e-16 of the
+/// model size (0.3 m) against edges of about 1e-2 m, 1e-14 of an edge; a geometry difference
+/// at the tolerance changes the element matrices by about as much, far below the 1e-9
+/// frequency agreement with `analyze` the tests check.
+pub const RIGID_MOTION_TOLERANCE: f64 = 1e-11;
+
+/// A shell element of the reference design: its geometry, section and matrices. An element
+/// of another design whose nodes are a rigid motion of these (the wing, which only turns with
+/// the rocker and moves with its tip) and whose thickness and material are the same has the
+/// matrices `Q_b K Q_bᵀ`, `Q_b M Q_bᵀ` with `Q_b` the rotation on each translation and
+/// rotation triple: a flat-shell element is frame-indifferent (its local axes and in-plane
+/// coordinates are built from the node positions, so a rotation of the nodes rotates only
+/// the local-to-global transformation; Cook et al., §6.3).
+struct ShellReference {
+    /// Edges x₁ − x₀, x₂ − x₀, x₃ − x₀, m.
+    edges: [Vector3<f64>; 3],
+    /// Rows: the element's edge frame (global → frame).
+    frame: Matrix3<f64>,
+    thickness: f64,
+    /// Young's modulus, Poisson's ratio and density.
+    material: [f64; 3],
+    /// Column-major 24 × 24 stiffness and consistent mass.
+    k: Vec<f64>,
+    m: Vec<f64>,
+}
+
+impl ShellReference {
+    fn new(el: &ShellElement, k: &[f64], m: &[f64]) -> Option<Self> {
+        let edges = [1, 2, 3].map(|i| el.x[i] - el.x[0]);
+        Some(Self {
+            edges,
+            frame: edge_frame(&edges)?,
+            thickness: el.thickness,
+            material: material_key(el),
+            k: k.to_vec(),
+            m: m.to_vec(),
+        })
+    }
+
+    /// The rotation `Q` taking this element onto `el` (`el.x_i − el.x_0 = Q (x_i − x_0)`), when
+    /// `el` is a rigid motion of it with the same thickness and material.
+    fn rotation_to(&self, el: &ShellElement) -> Option<Matrix3<f64>> {
+        if el.thickness != self.thickness || material_key(el) != self.material {
+            return None;
+        }
+        let edges = [1, 2, 3].map(|i| el.x[i] - el.x[0]);
+        let q = edge_frame(&edges)?.transpose() * self.frame;
+        let longest = self.edges.iter().map(|e| e.norm()).fold(0.0, f64::max);
+        let rigid = edges
+            .iter()
+            .zip(&self.edges)
+            .all(|(e, r)| (e - q * r).norm() <= RIGID_MOTION_TOLERANCE * longest);
+        rigid.then_some(q)
+    }
+}
+
+fn material_key(el: &ShellElement) -> [f64; 3] {
+    let m = el.material;
+    [m.youngs_modulus, m.poisson_ratio, m.density]
+}
+
+/// Orthonormal frame of three edge vectors (rows): e₁ along the first, e₃ normal to the first
+/// and the third, e₂ = e₃ × e₁. `None` for degenerate edges.
+fn edge_frame(edges: &[Vector3<f64>; 3]) -> Option<Matrix3<f64>> {
+    let e1 = edges[0].try_normalize(0.0)?;
+    let e3 = e1.cross(&edges[2]).try_normalize(0.0)?;
+    let e2 = e3.cross(&e1);
+    Some(Matrix3::from_rows(&[
+        e1.transpose(),
+        e2.transpose(),
+        e3.transpose(),
+    ]))
+}
+
+/// `Q_b A Q_bᵀ` for a column-major `size × size` matrix `a` whose DOFs come in triples, `Q_b`
+/// block diagonal with `q` on each triple.
+fn rotate_triples(a: &[f64], size: usize, q: &Matrix3<f64>) -> Vec<f64> {
+    let mut out = vec![0.0; size * size];
+    let triples = size / 3;
+    for bj in 0..triples {
+        for bi in 0..triples {
+            // B = block (bi, bj); out block = Q B Qᵀ.
+            let mut b = [[0.0; 3]; 3];
+            for (r, row) in b.iter_mut().enumerate() {
+                for (c, v) in row.iter_mut().enumerate() {
+                    *v = a[(3 * bj + c) * size + 3 * bi + r];
+                }
+            }
+            // t = Q B
+            let mut t = [[0.0; 3]; 3];
+            for (r, row) in t.iter_mut().enumerate() {
+                for (c, v) in row.iter_mut().enumerate() {
+                    *v = q[(r, 0)] * b[0][c] + q[(r, 1)] * b[1][c] + q[(r, 2)] * b[2][c];
+                }
+            }
+            for r in 0..3 {
+                for c in 0..3 {
+                    out[(3 * bj + c) * size + 3 * bi + r] =
+                        t[r][0] * q[(c, 0)] + t[r][1] * q[(c, 1)] + t[r][2] * q[(c, 2)];
+                }
+            }
+        }
+    }
+    out
 }
 
 impl FastModal {
@@ -219,6 +359,20 @@ impl FastModal {
         }
         let mut rng = ChaCha8Rng::seed_from_u64(0x5EED_FA57);
         let random = Mat::<f64>::from_fn(n, q, |_, _| rng.gen_range(-1.0..1.0));
+        let fresh = contributions(reference, &mesh, file, &[])?;
+        let first_shell = mesh.beams.len();
+        let shells = (0..mesh.shells.len())
+            .map(|i| {
+                with_shell_element(reference, &mesh, i, file, |el| {
+                    Ok(ShellReference::new(
+                        el,
+                        &fresh.k[first_shell + i],
+                        &fresh.m[first_shell + i],
+                    ))
+                })
+            })
+            .collect::<Result<Option<Vec<_>>, Error>>()?
+            .unwrap_or_default();
         let mut this = Self {
             modes,
             topology,
@@ -226,6 +380,7 @@ impl FastModal {
             plans,
             solver,
             start: random,
+            shells,
         };
         let first = this
             .evaluate_from(reference, file, None)
@@ -266,8 +421,13 @@ impl FastModal {
         file: &str,
         start: Option<&Mat<f64>>,
     ) -> Result<FastModes, FastModalError> {
+        let clock = Instant::now();
         let mesh = Mesh::generate(design, file).map_err(FastModalError::Failed)?;
         let topo = topology(design, &mesh, file).map_err(FastModalError::Failed)?;
+        let mut seconds = FastStageSeconds {
+            mesh: clock.elapsed().as_secs_f64(),
+            ..Default::default()
+        };
         if topo != self.topology {
             let what = if topo.nodes != self.topology.nodes {
                 format!("{} nodes against {}", topo.nodes, self.topology.nodes)
@@ -278,7 +438,11 @@ impl FastModal {
             };
             return Err(FastModalError::Topology(what));
         }
-        let parts = contributions(design, &mesh, file).map_err(FastModalError::Failed)?;
+        let clock = Instant::now();
+        let parts =
+            contributions(design, &mesh, file, &self.shells).map_err(FastModalError::Failed)?;
+        seconds.elements = clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
         let nnz = self.solver.nnz();
         let (mut k, mut m) = (vec![0.0; nnz], vec![0.0; nnz]);
         for ((plan, ke), me) in self.plans.iter().zip(&parts.k).zip(&parts.m) {
@@ -288,6 +452,8 @@ impl FastModal {
                 m[slot] += w * me[local];
             }
         }
+        seconds.assembly = clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
         let start = start.unwrap_or(&self.start);
         let solution = self
             .solver
@@ -310,6 +476,11 @@ impl FastModal {
             residuals: solution.residuals,
             iterations: solution.iterations,
             block: solution.block,
+            seconds: FastStageSeconds {
+                solve: clock.elapsed().as_secs_f64(),
+                ..seconds
+            },
+            rotated_shells: parts.rotated_shells,
         })
     }
 }
@@ -345,9 +516,15 @@ fn topology(design: &Design, mesh: &Mesh, file: &str) -> Result<Topology, Error>
 
 /// Element, point-mass and spring matrices (column-major, on the group's nodes), as
 /// [`crate::assembly::assemble`] forms them.
-fn contributions(design: &Design, mesh: &Mesh, file: &str) -> Result<Contributions, Error> {
+fn contributions(
+    design: &Design,
+    mesh: &Mesh,
+    file: &str,
+    shells: &[ShellReference],
+) -> Result<Contributions, Error> {
     let mut k = Vec::new();
     let mut m = Vec::new();
+    let mut rotated_shells = 0;
     for i in 0..mesh.beams.len() {
         let (ke, me) = with_beam_element(design, mesh, i, file, |el| {
             Ok((el.stiffness()?, el.consistent_mass()?))
@@ -357,10 +534,23 @@ fn contributions(design: &Design, mesh: &Mesh, file: &str) -> Result<Contributio
     }
     for i in 0..mesh.shells.len() {
         let (ke, me) = with_shell_element(design, mesh, i, file, |el| {
-            Ok((el.stiffness()?, el.consistent_mass()?))
+            if let Some((reference, q)) = shells
+                .get(i)
+                .and_then(|r| r.rotation_to(el).map(|q| (r, q)))
+            {
+                rotated_shells += 1;
+                return Ok((
+                    rotate_triples(&reference.k, 24, &q),
+                    rotate_triples(&reference.m, 24, &q),
+                ));
+            }
+            Ok((
+                el.stiffness()?.as_slice().to_vec(),
+                el.consistent_mass()?.as_slice().to_vec(),
+            ))
         })?;
-        k.push(ke.as_slice().to_vec());
-        m.push(me.as_slice().to_vec());
+        k.push(ke);
+        m.push(me);
     }
     const B: usize = DOFS_PER_NODE;
     for pm in &design.point_masses {
@@ -399,5 +589,9 @@ fn contributions(design: &Design, mesh: &Mesh, file: &str) -> Result<Contributio
         k.push(ke);
         m.push(vec![0.0; size * size]);
     }
-    Ok(Contributions { k, m })
+    Ok(Contributions {
+        k,
+        m,
+        rotated_shells,
+    })
 }

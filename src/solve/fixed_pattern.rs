@@ -13,11 +13,16 @@
 //! Lewis & Simon 1994; the subspace-iteration step of Bathe, *Finite Element Procedures*,
 //! 2nd ed., §11.6.3, widened to [`KRYLOV_BLOCKS`] Krylov blocks): the basis
 //! `[X, OP X, …, OP^(S−1) X]` is made M-orthonormal block by block (classical Gram–Schmidt
-//! twice, then Cholesky QR), `K` and `M` are projected on it, the projected pencil is solved
-//! densely, and the `q` lowest Ritz vectors restart the next round. A plain subspace iteration
-//! converges like `(λ_p/λ_{q+1})^k`, slowly when the wing's membrane modes cluster just above
-//! the wanted ones; the Krylov blocks give the polynomial acceleration of Lanczos instead.
-//! The iteration stops when each wanted pair's relative residual
+//! twice, then Cholesky QR), the operator is projected on it (`(MV)ᵀ OP V`, symmetric in the
+//! M-inner product: no product with `K` is needed), the projected problem is solved densely,
+//! and the `q` Ritz vectors of the largest `θ = 1/(λ − σ)` restart the next round as
+//! `OP V y / θ` (purified: an image of `OP` carries no component in the null space of `M` —
+//! drilling and rotational DOFs without inertia — which `V y` may; Ericsson & Ruhe, *Math.
+//! Comp.* 35, 1980). A plain subspace iteration converges like `(λ_p/λ_{q+1})^k`, slowly when
+//! the wing's membrane modes cluster just above the wanted ones; the Krylov blocks give the
+//! polynomial acceleration of Lanczos instead. The wanted pairs are then measured with
+//! explicit products: their eigenvalues are the Rayleigh quotients `φᵀKφ / φᵀMφ`, and
+//! the iteration stops when each pair's relative residual
 //! `‖Kφ − λMφ‖ / max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖)` (the shared definition,
 //! [`super::residual_denominator`]) is at most the tolerance; the eigenvalue error is then of
 //! the order of the residual squared times `λ / gap`.
@@ -38,7 +43,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Accum, Conj, Mat, MatRef, Par, Side};
+use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
 use nalgebra::DMatrix;
 
 use super::SolveError;
@@ -46,8 +51,13 @@ use super::SolveError;
 /// Largest number of restarts before the solve reports non-convergence.
 pub const MAX_ITERATIONS: usize = 100;
 
-/// Blocks of the Krylov basis `[X, OP X, …]` between restarts.
-pub const KRYLOV_BLOCKS: usize = 6;
+/// Blocks of the Krylov basis `[X, OP X, …]` between restarts: with a start block close to
+/// the wanted modes, three blocks need the fewest block solves per converged solve of the
+/// settings measured (2, 3, 4 and 6; see [`crate::modal::fast::EXTRA_VECTORS`]).
+pub const KRYLOV_BLOCKS: usize = 3;
+
+/// Columns of one pass of the symmetric sparse product.
+const MUL_CHUNK: usize = 8;
 
 /// The shared symbolic analysis of one lower-triangular pattern.
 pub struct FixedPatternEigen {
@@ -129,49 +139,116 @@ impl FixedPatternEigen {
         self.symbolic.len_val()
     }
 
-    /// `y = A x` for the symmetric matrix with lower-triangle values `a` (x, y: `n × c`), all
-    /// columns in one pass over the pattern (each entry used for its two triangles).
+    /// `y = A x` for the symmetric matrix with lower-triangle values `a` (`x`, `y`: `n × c`),
+    /// in one pass over the pattern per chunk of up to [`MUL_CHUNK`] columns (each entry used
+    /// for its two triangles; the chunk's values of one row sit together).
     fn sym_mul(&self, a: &[f64], x: MatRef<'_, f64>) -> Mat<f64> {
-        let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
-        let c = x.ncols();
-        let n = self.n;
-        // Row-major copies: the c values of one row sit together.
-        let mut xr = vec![0.0; n * c];
-        for col in 0..c {
-            for (r, v) in x.col(col).iter().enumerate() {
-                xr[r * c + col] = *v;
+        let mut y = Mat::<f64>::zeros(self.n, x.ncols());
+        let mut start = 0;
+        while start < x.ncols() {
+            let width = (x.ncols() - start).min(MUL_CHUNK);
+            let xs = x.subcols(start, width);
+            let ys = y.as_mut().subcols_mut(start, width);
+            match width {
+                1 => self.sym_mul_chunk::<1>(a, xs, ys),
+                2 => self.sym_mul_chunk::<2>(a, xs, ys),
+                3 => self.sym_mul_chunk::<3>(a, xs, ys),
+                4 => self.sym_mul_chunk::<4>(a, xs, ys),
+                5 => self.sym_mul_chunk::<5>(a, xs, ys),
+                6 => self.sym_mul_chunk::<6>(a, xs, ys),
+                7 => self.sym_mul_chunk::<7>(a, xs, ys),
+                _ => self.sym_mul_chunk::<8>(a, xs, ys),
             }
+            start += width;
         }
-        let mut yr = vec![0.0; n * c];
-        for j in 0..n {
-            let start = cp[j];
-            let d = a[start];
-            for k in 0..c {
-                yr[j * c + k] += d * xr[j * c + k];
-            }
-            for p in start + 1..cp[j + 1] {
-                let i = ri[p];
-                let v = a[p];
-                for k in 0..c {
-                    yr[i * c + k] += v * xr[j * c + k];
-                    yr[j * c + k] += v * xr[i * c + k];
-                }
-            }
-        }
-        Mat::<f64>::from_fn(n, c, |r, k| yr[r * c + k])
+        y
     }
 
-    /// `aᵀ b` or `a b` on one thread (the caller may run many solves in parallel).
+    /// [`Self::sym_mul`] on exactly `C` columns.
+    fn sym_mul_chunk<const C: usize>(&self, a: &[f64], x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
+        let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        let n = self.n;
+        let mut xr = vec![[0.0; C]; n];
+        for c in 0..C {
+            for (r, v) in x.col(c).iter().enumerate() {
+                xr[r][c] = *v;
+            }
+        }
+        let mut yr = vec![[0.0; C]; n];
+        for j in 0..n {
+            let (begin, end) = (cp[j], cp[j + 1]);
+            let xj = xr[j];
+            let d = a[begin];
+            let mut yj = [0.0; C];
+            for c in 0..C {
+                yj[c] = d * xj[c];
+            }
+            for p in begin + 1..end {
+                let i = ri[p];
+                let v = a[p];
+                let xi = xr[i];
+                let yi = &mut yr[i];
+                for c in 0..C {
+                    yi[c] += v * xj[c];
+                    yj[c] += v * xi[c];
+                }
+            }
+            for c in 0..C {
+                yr[j][c] += yj[c];
+            }
+        }
+        for c in 0..C {
+            for (r, v) in y.as_mut().col_mut(c).iter_mut().enumerate() {
+                *v = yr[r][c];
+            }
+        }
+    }
+
+    /// `a b` on one thread (the caller may run many solves in parallel).
     fn product(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
         let mut out = Mat::<f64>::zeros(a.nrows(), b.ncols());
         matmul(out.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
         out
     }
 
+    /// `out −= a b` on one thread.
+    fn subtract_product(out: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>) {
+        matmul(out, Accum::Add, a, b, -1.0, Par::Seq);
+    }
+
+    /// Relative residuals of the pairs `(λ_i, x_i)` from `K x_i` and `M x_i`.
+    fn residuals(
+        lambdas: &[f64],
+        kx: MatRef<'_, f64>,
+        mx: MatRef<'_, f64>,
+        zero_scale: f64,
+    ) -> Vec<f64> {
+        lambdas
+            .iter()
+            .enumerate()
+            .map(|(i, &lambda)| {
+                let (kc, mc) = (kx.col(i), mx.col(i));
+                let (mut r2, mut k2, mut m2) = (0.0, 0.0, 0.0);
+                for r in 0..kx.nrows() {
+                    let res = kc[r] - lambda * mc[r];
+                    r2 += res * res;
+                    k2 += kc[r] * kc[r];
+                    m2 += mc[r] * mc[r];
+                }
+                let denom = super::residual_denominator(k2.sqrt(), m2.sqrt(), lambda, zero_scale);
+                if denom > 0.0 {
+                    r2.sqrt() / denom
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
     /// The `modes` lowest eigenpairs of `(K, M)` given by their lower-triangle values on the
-    /// pattern, by subspace iteration from the start block `start` (`n × q`, `q > modes`; its
-    /// columns need not be orthogonal). `tolerance` is the relative residual each returned pair
-    /// must meet.
+    /// pattern, by restarted block Krylov Rayleigh–Ritz from the start block `start` (`n × q`,
+    /// `q > modes`; its columns need not be orthogonal) with [`KRYLOV_BLOCKS`] blocks per
+    /// restart. `tolerance` is the relative residual each returned pair must meet.
     pub fn solve(
         &self,
         k: &[f64],
@@ -179,6 +256,23 @@ impl FixedPatternEigen {
         modes: usize,
         start: MatRef<'_, f64>,
         tolerance: f64,
+    ) -> Result<FixedPatternSolution, SolveError> {
+        self.solve_with_blocks(k, m, modes, start, tolerance, KRYLOV_BLOCKS)
+    }
+
+    /// [`Self::solve`] with `blocks` Krylov blocks per restart (at least 2).
+    ///
+    /// Work per restart: `blocks` block solves with the factor, `blocks` products with `M` of
+    /// one block, one product with `K` of the wanted pairs (their Rayleigh quotients and
+    /// residuals), the Gram–Schmidt and the dense projected problem.
+    pub fn solve_with_blocks(
+        &self,
+        k: &[f64],
+        m: &[f64],
+        modes: usize,
+        start: MatRef<'_, f64>,
+        tolerance: f64,
+        blocks: usize,
     ) -> Result<FixedPatternSolution, SolveError> {
         let n = self.n;
         let q = start.ncols();
@@ -190,6 +284,11 @@ impl FixedPatternEigen {
         if modes == 0 || q <= modes || q > n {
             return Err(SolveError::InvalidInput(format!(
                 "{modes} modes need a start block of more than {modes} and at most {n} vectors, found {q}"
+            )));
+        }
+        if blocks < 2 {
+            return Err(SolveError::InvalidInput(format!(
+                "the Krylov basis needs at least 2 blocks, found {blocks}"
             )));
         }
         if k.iter().chain(m).any(|v| !v.is_finite()) {
@@ -237,37 +336,41 @@ impl FixedPatternEigen {
         let mut solve_mem =
             MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(q, Par::Seq));
 
-        // Block Krylov Rayleigh–Ritz with restarts: basis [X, OP X, …, OP^(S−1) X],
-        // M-orthonormal, Rayleigh–Ritz on (K, M); restart from the q lowest Ritz vectors.
+        // The M-orthonormal basis V = [X, OP X, …] (block s in columns s·q…(s+1)·q), its M
+        // image and the operator images W = OP V = (K − σM)⁻¹ M V.
+        let width = blocks * q;
+        let mut v = Mat::<f64>::zeros(n, width);
+        let mut mv = Mat::<f64>::zeros(n, width);
+        let mut w = Mat::<f64>::zeros(n, width);
         let mut x = start.to_owned();
+        let mut mx = self.sym_mul(m, x.as_ref());
         let mut iterations = 0;
-        loop {
+        let mut last_residuals = Vec::new();
+        while iterations < MAX_ITERATIONS {
             iterations += 1;
-            let mut basis: Vec<Mat<f64>> = Vec::with_capacity(KRYLOV_BLOCKS);
-            let mut m_basis: Vec<Mat<f64>> = Vec::with_capacity(KRYLOV_BLOCKS);
-            let mut next = x.clone();
-            for s in 0..KRYLOV_BLOCKS {
-                if s > 0 {
-                    let mut y = m_basis[s - 1].clone();
-                    llt.solve_in_place_with_conj(
-                        Conj::No,
-                        y.as_mut(),
-                        Par::Seq,
-                        MemStack::new(&mut solve_mem),
-                    );
-                    next = y;
-                }
-                // M-orthogonalise against the basis (twice; Vᵀ M Y = (M V)ᵀ Y), then
-                // Cholesky QR in the M-inner product.
-                for _ in 0..2 {
-                    for (v, mv) in basis.iter().zip(&m_basis) {
-                        let coef = Self::product(mv.transpose(), next.as_ref());
-                        let vc = Self::product(v.as_ref(), coef.as_ref());
-                        next = &next - &vc;
+            let mut filled = 0;
+            for s in 0..blocks {
+                let (mut next, mut m_next) = if s == 0 {
+                    (x.clone(), mx.clone())
+                } else {
+                    let y = w.as_ref().subcols((s - 1) * q, q).to_owned();
+                    let my = self.sym_mul(m, y.as_ref());
+                    (y, my)
+                };
+                // M-orthogonalise against the basis twice (Vᵀ M Y = (M V)ᵀ Y), the M image
+                // with the same combinations, then Cholesky QR in the M-inner product.
+                if filled > 0 {
+                    for _ in 0..2 {
+                        let (vb, mvb) = (
+                            v.as_ref().subcols(0, filled),
+                            mv.as_ref().subcols(0, filled),
+                        );
+                        let coef = Self::product(mvb.transpose(), next.as_ref());
+                        Self::subtract_product(next.as_mut(), vb, coef.as_ref());
+                        Self::subtract_product(m_next.as_mut(), mvb, coef.as_ref());
                     }
                 }
-                let my = self.sym_mul(m, next.as_ref());
-                let g = Self::product(next.transpose(), my.as_ref());
+                let g = Self::product(next.transpose(), m_next.as_ref());
                 let gd = DMatrix::from_fn(q, q, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
                 let Some(chol) = gd.cholesky() else {
                     if s == 0 {
@@ -282,18 +385,34 @@ impl FixedPatternEigen {
                     .try_inverse()
                     .ok_or_else(|| SolveError::NotConverged("singular block".into()))?;
                 let r = Mat::<f64>::from_fn(q, q, |i, j| l_inv[(j, i)]);
-                basis.push(Self::product(next.as_ref(), r.as_ref()));
-                m_basis.push(Self::product(my.as_ref(), r.as_ref()));
+                for (dst, src) in [(&mut v, &next), (&mut mv, &m_next)] {
+                    matmul(
+                        dst.as_mut().subcols_mut(filled, q),
+                        Accum::Replace,
+                        src.as_ref(),
+                        r.as_ref(),
+                        1.0,
+                        Par::Seq,
+                    );
+                }
+                let mut ws = w.as_mut().subcols_mut(filled, q);
+                ws.copy_from(mv.as_ref().subcols(filled, q));
+                llt.solve_in_place_with_conj(Conj::No, ws, Par::Seq, MemStack::new(&mut solve_mem));
+                filled += q;
             }
-            let cols = basis.len() * q;
-            let v = Mat::<f64>::from_fn(n, cols, |r, c| basis[c / q][(r, c % q)]);
-            let mv = Mat::<f64>::from_fn(n, cols, |r, c| m_basis[c / q][(r, c % q)]);
-            let kv = self.sym_mul(k, v.as_ref());
-            let kr = Self::product(v.transpose(), kv.as_ref());
-            let mr = Self::product(v.transpose(), mv.as_ref());
-            let sym =
-                |a: &Mat<f64>| DMatrix::from_fn(cols, cols, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-            let (kr_d, mr_d) = (sym(&kr), sym(&mr));
+            // Rayleigh–Ritz on the shift-invert operator: (M V)ᵀ W y = θ Vᵀ M V y, the largest
+            // θ = 1/(λ − σ) are the lowest λ.
+            let (vb, mvb, wb) = (
+                v.as_ref().subcols(0, filled),
+                mv.as_ref().subcols(0, filled),
+                w.as_ref().subcols(0, filled),
+            );
+            let tr = Self::product(mvb.transpose(), wb);
+            let mr = Self::product(vb.transpose(), mvb);
+            let sym = |a: &Mat<f64>| {
+                DMatrix::from_fn(filled, filled, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+            };
+            let (tr_d, mr_d) = (sym(&tr), sym(&mr));
             let Some(chol) = mr_d.cholesky() else {
                 return Err(SolveError::NotConverged(
                     "the Krylov basis lost M-orthogonality".into(),
@@ -303,48 +422,64 @@ impl FixedPatternEigen {
                 .l()
                 .try_inverse()
                 .ok_or_else(|| SolveError::NotConverged("singular projected mass".into()))?;
-            let c = &l_inv * &kr_d * l_inv.transpose();
+            let c = &l_inv * &tr_d * l_inv.transpose();
             let c = (&c + c.transpose()) * 0.5;
             let eig = c.symmetric_eigen();
-            let mut order: Vec<usize> = (0..cols).collect();
-            order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+            let mut order: Vec<usize> = (0..filled).collect();
+            order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
             let vecs = l_inv.transpose() * &eig.eigenvectors;
-            let qm = Mat::<f64>::from_fn(cols, q, |i, j| vecs[(i, order[j])]);
-            let lambdas: Vec<f64> = order[..q].iter().map(|&i| eig.eigenvalues[i]).collect();
-            let x_new = Self::product(v.as_ref(), qm.as_ref());
-            let mx_new = Self::product(mv.as_ref(), qm.as_ref());
-            let kx_new = Self::product(kv.as_ref(), qm.as_ref());
-            let mut residuals = Vec::with_capacity(modes);
-            for (i, &lambda) in lambdas.iter().enumerate().take(modes) {
-                let (kc, mc) = (kx_new.col(i), mx_new.col(i));
-                let (mut r2, mut k2, mut m2) = (0.0, 0.0, 0.0);
-                for r in 0..n {
-                    let res = kc[r] - lambda * mc[r];
-                    r2 += res * res;
-                    k2 += kc[r] * kc[r];
-                    m2 += mc[r] * mc[r];
+            // Purified Ritz vectors OP (V y) / θ = W y / θ: the images of OP carry no
+            // component in the null space of M (drilling and rotational DOFs without inertia),
+            // which V y may (its start block is arbitrary there, and M-orthogonalisation does not
+            // see it); Ericsson & Ruhe, Math. Comp. 35 (1980).
+            let qm = Mat::<f64>::from_fn(filled, q, |i, j| {
+                vecs[(i, order[j])] / eig.eigenvalues[order[j]]
+            });
+            x = Self::product(wb, qm.as_ref());
+            mx = self.sym_mul(m, x.as_ref());
+            // The wanted pairs with explicit products: Rayleigh quotients and residuals.
+            let wanted = x.as_ref().subcols(0, modes);
+            let (kw, mw) = (self.sym_mul(k, wanted), mx.as_ref().subcols(0, modes));
+            let lambdas: Vec<f64> = (0..modes)
+                .map(|i| {
+                    let dot = |a: MatRef<'_, f64>| {
+                        a.col(i)
+                            .iter()
+                            .zip(wanted.col(i).iter())
+                            .map(|(p, q)| p * q)
+                            .sum::<f64>()
+                    };
+                    dot(kw.as_ref()) / dot(mw)
+                })
+                .collect();
+            let residuals = Self::residuals(&lambdas, kw.as_ref(), mw, zero_scale);
+            if residuals.iter().all(|&r| r <= tolerance) {
+                let mut eigenvectors = wanted.to_owned();
+                for i in 0..modes {
+                    let norm = eigenvectors
+                        .col(i)
+                        .iter()
+                        .zip(mw.col(i).iter())
+                        .map(|(p, q)| p * q)
+                        .sum::<f64>()
+                        .sqrt();
+                    for e in eigenvectors.col_mut(i).iter_mut() {
+                        *e /= norm;
+                    }
                 }
-                let denom = super::residual_denominator(k2.sqrt(), m2.sqrt(), lambda, zero_scale);
-                residuals.push(if denom > 0.0 { r2.sqrt() / denom } else { 0.0 });
-            }
-            x = x_new;
-            let converged = residuals.iter().all(|&r| r <= tolerance);
-            if converged || iterations >= MAX_ITERATIONS {
-                if !converged {
-                    return Err(SolveError::NotConverged(format!(
-                        "block Krylov iteration: residuals {residuals:?} after {iterations} restarts"
-                    )));
-                }
-                let mut eigenvectors = Mat::<f64>::from_fn(n, modes, |r, c| x[(r, c)]);
                 super::normalize_sign(&mut eigenvectors);
                 return Ok(FixedPatternSolution {
-                    eigenvalues: lambdas[..modes].to_vec(),
+                    eigenvalues: lambdas,
                     eigenvectors,
                     residuals,
                     iterations,
                     block: x,
                 });
             }
+            last_residuals = residuals;
         }
+        Err(SolveError::NotConverged(format!(
+            "block Krylov iteration: residuals {last_residuals:?} after {iterations} restarts"
+        )))
     }
 }
