@@ -1,17 +1,25 @@
 //! The optimiser's fast modal evaluation of the shipped actuator (3 modes) against the full
-//! `analyze` path on the same designs, and the wall time of a pop 100 × 100 generations
-//! actuator run with a modal constraint and objective (cases/requirements.json with
-//! `frequency_hz` of mode 1 ≥ 40 Hz, maximised), on the machine's threads. Best of 3 for the
-//! per-design figures; prints a table; no assertions.
+//! `analyze` path on the same designs (per evaluation: mean over N rounds and best round); the
+//! stroke evaluation the optimiser runs for `"over": "stroke"` terms (8 crank angles, each
+//! started from the previous angle's modes, tracked by MAC) with its time split by stage; and
+//! the wall time of pop 100 × 100 generations actuator runs (cases/requirements.json, both
+//! NSGA-II passes) without structural terms, with a modal constraint and objective at the
+//! design's crank angle (`frequency_hz` of mode 1 ≥ 40 Hz, maximised), and with modal
+//! constraints over the stroke (`frequency_hz` of mode 1 ≥ 30 Hz and the `resonance_margin` of
+//! mode 1 to harmonics 1–6 ≥ 0.1, both over 8 crank angles), on the machine's threads. Prints tables;
+//! no assertions.
 //!
 //! Then the cycle path: one flapping-cycle analysis of a K = 1.1, ψ = 50° family design
 //! (cases/requirements-dynamics.json) at the search's resolution and at the `cycle`
 //! command's, on the machine's threads, best of 3.
 //!
-//! `cargo bench --bench optimize_dynamics` (`OPTIMIZE_BENCH_RUN=0` skips the 100 × 100 run)
+//! `cargo bench --bench optimize_dynamics` (`OPTIMIZE_BENCH_RUN=0` skips the 100 × 100 runs,
+//! `OPTIMIZE_BENCH_CYCLE=0` the cycle path, `OPTIMIZE_BENCH_ROUNDS=N` sets the rounds, default 5)
 
 use flapmodal::design::Design;
 use flapmodal::modal::fast::FastModal;
+use flapmodal::modal::mac::mac_matrix;
+use flapmodal::modal::wing_frame::WingFrame;
 use flapmodal::modal::{self, AnalysisOptions};
 use flapmodal::optimize::actuator::{optimize_actuator, Requirements};
 use flapmodal::optimize::Nsga2Settings;
@@ -28,6 +36,19 @@ fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
         out = Some(r);
     }
     (best, out.expect("at least one run"))
+}
+
+/// `rounds` timings of `f` (s): the shortest and the mean.
+fn rounds_of(rounds: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let times: Vec<f64> = (0..rounds.max(1))
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    let best = times.iter().copied().fold(f64::INFINITY, f64::min);
+    (best, times.iter().sum::<f64>() / times.len() as f64)
 }
 
 fn main() {
@@ -50,7 +71,12 @@ fn main() {
         modes: Some(3),
         ..Default::default()
     };
-    let (t_full, _) = best_of(3, || {
+    let rounds: usize = std::env::var("OPTIMIZE_BENCH_ROUNDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(5);
+    let n = designs.len() as f64;
+    let (t_full, mean_full) = rounds_of(rounds, || {
         for d in &designs {
             modal::analyze_design(d, "bench", &options).expect("analysis");
         }
@@ -60,35 +86,108 @@ fn main() {
     });
     let reps = 25;
     let mut iterations = 0;
-    let (t_fast, _) = best_of(3, || {
+    let (t_fast, mean_fast) = rounds_of(rounds, || {
         for _ in 0..reps {
             for d in &expanded {
                 iterations = fast.evaluate(d, "bench").expect("fast").iterations;
             }
         }
     });
-    let n = designs.len() as f64;
     println!(
-        "actuator {} DOF, 3 modes, factor nonzeros {}, one thread",
+        "actuator {} DOF, 3 modes, factor nonzeros {}, one thread, {rounds} rounds",
         fast.dofs(),
         fast.factor_nonzeros()
     );
-    println!("| path | ms per design |");
-    println!("|---|---|");
+    println!("| path | ms per evaluation, mean of rounds | best round |");
+    println!("|---|---|---|");
     println!(
-        "| analyze (mesh, assembly, Lanczos + Sturm, modal quantities) | {:.2} |",
+        "| analyze (mesh, assembly, Lanczos + Sturm, modal quantities) | {:.2} | {:.2} |",
+        1e3 * mean_full / n,
         1e3 * t_full / n
     );
+    let per_fast = 1e3 / (n * reps as f64);
     println!(
-        "| fast evaluation (reused pattern and symbolic factor, block-Krylov Rayleigh-Ritz, {iterations} restarts on the last design) | {:.2} |",
-        1e3 * t_fast / (n * reps as f64)
+        "| fast evaluation from the reference's modes (reused pattern, symbolic factor and wing elements; {iterations} restarts on the last design) | {:.2} | {:.2} |",
+        mean_fast * per_fast,
+        t_fast * per_fast
     );
     println!(
-        "| one-off set-up of the fast evaluation | {:.2} |",
+        "| one-off set-up of the fast evaluation | {:.2} (best of 3) | |",
         1e3 * t_setup
     );
+    println!(
+        "ratio analyze / fast (same run): {:.1}",
+        (t_full / n) / (t_fast * per_fast * 1e-3)
+    );
 
-    {
+    // The stroke evaluation as the optimiser runs it, split by stage.
+    let angles = 8;
+    let stroke_designs: Vec<[f64; 4]> = (0..10)
+        .map(|i| [0.26 + 0.002 * i as f64, 0.9, 0.72 - 0.002 * i as f64, 0.02])
+        .collect();
+    let mut best_total = f64::INFINITY;
+    let mut sum_total = 0.0;
+    let mut best_stages = [0.0; 6];
+    let mut restarts = 0;
+    for _ in 0..rounds {
+        let mut stages = [0.0f64; 6];
+        restarts = 0;
+        let clock = Instant::now();
+        for x in &stroke_designs {
+            let mut block = None;
+            let mut previous: Option<Vec<Vec<f64>>> = None;
+            for k in 0..angles {
+                let c = Instant::now();
+                let mut design = r.design_for(*x, "stroke");
+                design.actuator.as_mut().unwrap().crank_angle_deg =
+                    360.0 * k as f64 / angles as f64;
+                let ex = design.expand_actuator("bench").unwrap().unwrap();
+                let frame = WingFrame::of_actuator(&design, &ex);
+                stages[0] += c.elapsed().as_secs_f64();
+                let modes = fast
+                    .evaluate_from(&ex.design, "bench", block.as_ref())
+                    .expect("fast");
+                stages[1] += modes.seconds.mesh;
+                stages[2] += modes.seconds.elements;
+                stages[3] += modes.seconds.assembly;
+                stages[4] += modes.seconds.solve;
+                restarts += modes.iterations;
+                let c = Instant::now();
+                let shapes: Vec<Vec<f64>> = (0..3)
+                    .map(|i| frame.local_shape(&modes.full_shape(fast.reduction(), i)))
+                    .collect();
+                if let Some(p) = &previous {
+                    std::hint::black_box(mac_matrix(p, &shapes));
+                }
+                previous = Some(shapes);
+                block = Some(modes.block);
+                stages[5] += c.elapsed().as_secs_f64();
+            }
+        }
+        let total = clock.elapsed().as_secs_f64();
+        sum_total += total;
+        if total < best_total {
+            best_total = total;
+            best_stages = stages;
+        }
+    }
+    let evaluations = (stroke_designs.len() * angles) as f64;
+    let ms = |s: f64| 1e3 * s / evaluations;
+    println!(
+        "stroke evaluation ({} designs x {angles} crank angles, each angle started from the previous one, one thread): {:.2} ms per modal evaluation, mean of rounds; best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} restarts per evaluation",
+        stroke_designs.len(),
+        ms(sum_total / rounds as f64),
+        ms(best_total),
+        ms(best_stages[0]),
+        ms(best_stages[1]),
+        ms(best_stages[2]),
+        ms(best_stages[3]),
+        ms(best_stages[4]),
+        ms(best_stages[5]),
+        restarts as f64 / evaluations
+    );
+
+    if std::env::var("OPTIMIZE_BENCH_CYCLE").as_deref() != Ok("0") {
         use flapmodal::optimize::actuator::evaluate::{Resolution, StructuralEvaluator};
         let mut v: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string("cases/requirements-dynamics.json").unwrap(),
@@ -132,6 +231,14 @@ fn main() {
         "objectives": [ { "quantity": "frequency_hz", "mode": 1, "sense": "max" } ]
     });
     let constrained = Requirements::from_json_str(&text.to_string(), "bench").unwrap();
+    text["structural"] = serde_json::json!({
+        "constraints": [
+            { "quantity": "frequency_hz", "mode": 1, "min": 30.0, "over": "stroke" },
+            { "quantity": "resonance_margin", "mode": 1, "harmonics": 6, "min": 0.1, "over": "stroke" }
+        ],
+        "stroke_angles": 8
+    });
+    let stroke = Requirements::from_json_str(&text.to_string(), "bench").unwrap();
     let settings = Nsga2Settings {
         population: 100,
         generations: 100,
@@ -140,7 +247,14 @@ fn main() {
     };
     for (label, req) in [
         ("geometry only", &r),
-        ("with the modal constraint and objective", &constrained),
+        (
+            "with the modal constraint and objective at the design's crank angle",
+            &constrained,
+        ),
+        (
+            "with modal constraints over the stroke (8 crank angles)",
+            &stroke,
+        ),
     ] {
         let t = Instant::now();
         let o = optimize_actuator(req, "bench", &settings, None).expect("run");

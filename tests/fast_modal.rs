@@ -209,3 +209,101 @@ fn tracks_follow_the_shape_through_a_swap() {
     assert_eq!(next, vec![1, 0, 2]);
     assert_eq!(values, vec![0.97, 0.96, 0.99]);
 }
+
+/// Tracking through a real crossing: on `tests/fixtures/actuator-mode-crossing.json` (the
+/// baseline geometry with a stiffer drive, spar and rocker, so that the flapping mode sweeps
+/// from 46 to 91 Hz over the stroke, through the wing's 87 Hz membrane mode) the raw order of
+/// modes 1 and 2 swaps over the stroke (`flapmodal sweep tests/fixtures/actuator-mode-crossing.json
+/// --crank-angles 0:360:15` shows it). The optimiser's tracked "mode 1" over 24 crank angles
+/// must be the flapping mode at every angle, identified independently of any MAC tracking: the
+/// mode of `analyze` with the largest effective rotary inertia about the flapping axis
+/// (rx through the rocker pivot; 0.94–0.99 for the flapping mode away from the crossing, and
+/// still the largest, 0.27–0.46, where it mixes with the membrane mode), with `analyze`'s
+/// frequency of that mode (1e-9, as above). The stroke objective then takes the flapping
+/// mode's peak, not raw mode 1's.
+#[test]
+fn tracked_mode_1_is_the_flapping_mode_where_modes_1_and_2_swap() {
+    use flapmodal::optimize::actuator::evaluate::{Resolution, StructuralEvaluator};
+    let file = "tests/fixtures/requirements-mode-crossing.json";
+    let r = Requirements::load(file.as_ref()).expect("fixture");
+    let plan = r
+        .structural_plan(file)
+        .unwrap()
+        .expect("structural section");
+    assert_eq!(plan.stroke_angles, 24);
+    let modes = plan.modes;
+    let evaluator = StructuralEvaluator::new(&r, file, plan).expect("evaluator");
+    let design = Design::load("tests/fixtures/actuator-mode-crossing.json".as_ref()).unwrap();
+    let a = design.actuator.as_ref().unwrap();
+    let x = [
+        a.crank / a.ground,
+        a.coupler / a.ground,
+        a.rocker / a.ground,
+        a.compliant_segment.length,
+    ];
+    // The requirements' template is the fixture design's: same model at its crank angle.
+    let from_requirements = r.design_for(x, "crossing");
+    for (f, g) in analyze_frequencies(&design)
+        .iter()
+        .zip(analyze_frequencies(&from_requirements))
+    {
+        assert!(
+            ((f - g) / f).abs() <= 1e-12,
+            "fixture {f} Hz, template {g} Hz"
+        );
+    }
+    let tracked = evaluator.tracked_modes(x).expect("tracked");
+    assert_eq!(tracked.crank_angles_deg.len(), 24);
+    let options = AnalysisOptions {
+        modes: Some(modes),
+        ..Default::default()
+    };
+    let mut flapping_peak = 0.0f64;
+    let mut raw_mode_1_peak = 0.0f64;
+    for (k, &angle) in tracked.crank_angles_deg.iter().enumerate() {
+        let mut at = from_requirements.clone();
+        at.actuator.as_mut().unwrap().crank_angle_deg = angle;
+        let analysis = modal::analyze_design(&at, "test", &options).expect("analysis");
+        let rx: Vec<f64> = analysis
+            .result
+            .modes
+            .iter()
+            .map(|m| m.effective_inertia_fraction.rx)
+            .collect();
+        let flapping = (0..rx.len())
+            .max_by(|&i, &j| rx[i].total_cmp(&rx[j]))
+            .expect("modes");
+        assert_eq!(
+            tracked.mode[0][k],
+            flapping + 1,
+            "{angle}°: tracked mode 1 is mode {}, the flapping mode (largest I_rx, {rx:?}) is mode {}",
+            tracked.mode[0][k],
+            flapping + 1
+        );
+        let f = analysis.result.modes[flapping].frequency_hz;
+        let g = tracked.frequency_hz[0][k];
+        assert!(
+            ((f - g) / f).abs() <= 1e-9,
+            "{angle}°: analyze {f} Hz, tracked {g} Hz"
+        );
+        flapping_peak = flapping_peak.max(f);
+        raw_mode_1_peak = raw_mode_1_peak.max(analysis.result.modes[0].frequency_hz);
+    }
+    let swapped = tracked.mode[0].iter().filter(|&&m| m == 2).count();
+    assert!(
+        swapped >= 2 && tracked.mode[0].contains(&1),
+        "the raw order must swap over the stroke: {:?}",
+        tracked.mode[0]
+    );
+    // `frequency_hz` of mode 1 over the stroke, sense min: its worst value is the peak.
+    let values = evaluator
+        .values(x, 0.0, Resolution::Search)
+        .expect("values");
+    let tracked_peak = tracked.frequency_hz[0].iter().copied().fold(0.0, f64::max);
+    assert_eq!(values[0], tracked_peak);
+    assert!(((tracked_peak - flapping_peak) / flapping_peak).abs() <= 1e-9);
+    assert!(
+        flapping_peak > raw_mode_1_peak + 1.0,
+        "{flapping_peak} vs {raw_mode_1_peak}"
+    );
+}
