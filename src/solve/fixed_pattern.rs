@@ -12,8 +12,8 @@
 //! shift-invert operator `OP = (K − σM)⁻¹ M` (block Lanczos with explicit restarts; Grimes,
 //! Lewis & Simon 1994; the subspace-iteration step of Bathe, *Finite Element Procedures*,
 //! 2nd ed., §11.6.3, widened to [`KRYLOV_BLOCKS`] Krylov blocks): the basis
-//! `[X, OP X, …, OP^(S−1) X]` is made M-orthonormal block by block (classical Gram–Schmidt
-//! twice, then Cholesky QR), the operator is projected on it (`(MV)ᵀ OP V`, symmetric in the
+//! `[X, OP X, …, OP^(S−1) X]` is made M-orthonormal block by block (classical Gram–Schmidt,
+//! then Cholesky QR), the operator is projected on it (`(MV)ᵀ OP V`, symmetric in the
 //! M-inner product: no product with `K` is needed), the projected problem is solved densely,
 //! and the `q` Ritz vectors of the largest `θ = 1/(λ − σ)` restart the next round as
 //! `OP V y / θ` (purified: an image of `OP` carries no component in the null space of `M` —
@@ -58,6 +58,12 @@ pub const KRYLOV_BLOCKS: usize = 3;
 
 /// Columns of one pass of the symmetric sparse product.
 const MUL_CHUNK: usize = 8;
+
+/// Classical Gram–Schmidt passes per Krylov block. One: the Rayleigh–Ritz step projects the
+/// mass too (`Vᵀ M V`, factored), so a basis that is not exactly M-orthonormal costs no
+/// accuracy, and the pairs are checked with explicit products; a second pass was measured to
+/// change neither the restart count nor the results on the shipped actuator.
+const GS_PASSES: usize = 1;
 
 /// The shared symbolic analysis of one lower-triangular pattern.
 pub struct FixedPatternEigen {
@@ -357,10 +363,10 @@ impl FixedPatternEigen {
                     let my = self.sym_mul(m, y.as_ref());
                     (y, my)
                 };
-                // M-orthogonalise against the basis twice (Vᵀ M Y = (M V)ᵀ Y), the M image
+                // M-orthogonalise against the basis (Vᵀ M Y = (M V)ᵀ Y), the M image
                 // with the same combinations, then Cholesky QR in the M-inner product.
                 if filled > 0 {
-                    for _ in 0..2 {
+                    for _ in 0..GS_PASSES {
                         let (vb, mvb) = (
                             v.as_ref().subcols(0, filled),
                             mv.as_ref().subcols(0, filled),
