@@ -38,6 +38,36 @@ fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (best, out.expect("at least one run"))
 }
 
+/// CPU time of the calling thread, s (Linux `/proc/thread-self/schedstat`: nanoseconds on a
+/// CPU; 0 where unavailable). On a shared machine it leaves out the time spent waiting for a
+/// core, which wall time includes.
+fn thread_cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(0.0, |ns| ns * 1e-9)
+}
+
+/// CPU time of the whole process (all threads), s (Linux `/proc/self/stat` utime + stime, in
+/// clock ticks of 10 ms; 0 where unavailable).
+fn process_cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
+    let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r) else {
+        return 0.0;
+    };
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (ticks(11) + ticks(12)) * 0.01
+}
+
 /// `rounds` timings of `f` (s): the shortest and the mean.
 fn rounds_of(rounds: usize, mut f: impl FnMut()) -> (f64, f64) {
     let times: Vec<f64> = (0..rounds.max(1))
@@ -86,6 +116,7 @@ fn main() {
     });
     let reps = 25;
     let mut iterations = 0;
+    let cpu_start = thread_cpu_seconds();
     let (t_fast, mean_fast) = rounds_of(rounds, || {
         for _ in 0..reps {
             for d in &expanded {
@@ -93,6 +124,7 @@ fn main() {
             }
         }
     });
+    let cpu_fast = (thread_cpu_seconds() - cpu_start) / rounds.max(1) as f64;
     println!(
         "actuator {} DOF, 3 modes, factor nonzeros {}, one thread, {rounds} rounds",
         fast.dofs(),
@@ -116,6 +148,10 @@ fn main() {
         1e3 * t_setup
     );
     println!(
+        "fast evaluation CPU time (thread, mean of rounds): {:.2} ms",
+        cpu_fast * per_fast
+    );
+    println!(
         "ratio analyze / fast (same run): {:.1}",
         (t_full / n) / (t_fast * per_fast * 1e-3)
     );
@@ -129,6 +165,7 @@ fn main() {
     let mut sum_total = 0.0;
     let mut best_stages = [0.0; 6];
     let mut restarts = 0;
+    let cpu_start = thread_cpu_seconds();
     for _ in 0..rounds {
         let mut stages = [0.0f64; 6];
         restarts = 0;
@@ -171,12 +208,14 @@ fn main() {
             best_stages = stages;
         }
     }
+    let cpu_stroke = (thread_cpu_seconds() - cpu_start) / rounds.max(1) as f64;
     let evaluations = (stroke_designs.len() * angles) as f64;
     let ms = |s: f64| 1e3 * s / evaluations;
     println!(
-        "stroke evaluation ({} designs x {angles} crank angles, each angle started from the previous one, one thread): {:.2} ms per modal evaluation, mean of rounds; best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} restarts per evaluation",
+        "stroke evaluation ({} designs x {angles} crank angles, each angle started from the previous one, one thread): {:.2} ms per modal evaluation, mean of rounds ({:.2} ms CPU); best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} restarts per evaluation",
         stroke_designs.len(),
         ms(sum_total / rounds as f64),
+        ms(cpu_stroke),
         ms(best_total),
         ms(best_stages[0]),
         ms(best_stages[1]),
@@ -257,10 +296,12 @@ fn main() {
         ),
     ] {
         let t = Instant::now();
+        let cpu = process_cpu_seconds();
         let o = optimize_actuator(req, "bench", &settings, None).expect("run");
         println!(
-            "pop 100 x 100 generations, both passes, {label}: {:.1} s wall on {} threads ({} evaluations, front of {})",
+            "pop 100 x 100 generations, both passes, {label}: {:.1} s wall, {:.1} s CPU on {} threads ({} evaluations, front of {})",
             t.elapsed().as_secs_f64(),
+            process_cpu_seconds() - cpu,
             rayon::current_num_threads(),
             o.evaluations,
             o.front.len()

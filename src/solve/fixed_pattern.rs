@@ -175,9 +175,9 @@ impl FixedPatternEigen {
         let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
         let n = self.n;
         let mut xr = vec![[0.0; C]; n];
-        for c in 0..C {
-            for (r, v) in x.col(c).iter().enumerate() {
-                xr[r][c] = *v;
+        for (r, row) in xr.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v = x[(r, c)];
             }
         }
         let mut yr = vec![[0.0; C]; n];
@@ -186,12 +186,10 @@ impl FixedPatternEigen {
             let xj = xr[j];
             let d = a[begin];
             let mut yj = [0.0; C];
-            for c in 0..C {
-                yj[c] = d * xj[c];
+            for (t, &xc) in yj.iter_mut().zip(&xj) {
+                *t = d * xc;
             }
-            for p in begin + 1..end {
-                let i = ri[p];
-                let v = a[p];
+            for (&i, &v) in ri[begin + 1..end].iter().zip(&a[begin + 1..end]) {
                 let xi = xr[i];
                 let yi = &mut yr[i];
                 for c in 0..C {
@@ -199,13 +197,13 @@ impl FixedPatternEigen {
                     yj[c] += v * xi[c];
                 }
             }
-            for c in 0..C {
-                yr[j][c] += yj[c];
+            for (t, &add) in yr[j].iter_mut().zip(&yj) {
+                *t += add;
             }
         }
-        for c in 0..C {
-            for (r, v) in y.as_mut().col_mut(c).iter_mut().enumerate() {
-                *v = yr[r][c];
+        for (r, row) in yr.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                y[(r, c)] = *v;
             }
         }
     }
