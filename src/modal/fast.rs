@@ -1,6 +1,7 @@
 //! Fast modal evaluation of many designs of one topology: the lowest frequencies and shapes of
 //! each design of an optimiser's search in a few milliseconds, equal to those of
-//! [`super::analyze_design`] to round-off of the converged eigenpairs.
+//! [`super::analyze_design`] within about 1e-10 relative (the square of the residual
+//! tolerance [`FAST_TOLERANCE`]; `tests/fast_modal.rs` checks 1e-9).
 //!
 //! Model: the same linear modal analysis as `analyze` — the design's beam, shell, point-mass
 //! and spring matrices, the constraints eliminated exactly (`u = T q`, Cook et al.,
@@ -21,12 +22,13 @@
 //!
 //! Per design: mesh generation, the element matrices — the links' computed afresh (their
 //! lengths and angles change with every design), the wing's shell elements rotated from the
-//! reference's when their nodes are a rigid motion of the reference's ([`ShellReference`]:
-//! the wing only turns with the rocker) — the planned scatter, one numeric factorization and
-//! a few restarts of the block Krylov iteration from a start block near the wanted modes. Left out against `analyze`: report quantities (participation, strain energy
-//! shares, scaled shapes), backward errors on the assembled matrices and the Sturm check; the
-//! final front of an optimisation is re-analysed in full by `analyze`, which checks all of
-//! them. Rigid-body modes are not classified (the actuators of the search are held by their
+//! reference's when their nodes are a rigid motion of the reference's (within
+//! [`RIGID_MOTION_TOLERANCE`]: the wing only turns with the rocker) — the planned scatter, one
+//! numeric factorization and a few restarts of the block Krylov iteration from a start block
+//! near the wanted modes. Left out against `analyze`: report quantities (participation, strain
+//! energy shares, scaled shapes), backward errors on the assembled matrices and the Sturm
+//! check; the final front of an optimisation is re-analysed in full by `analyze`, which checks
+//! all of them. Rigid-body modes are not classified (the actuators of the search are held by their
 //! drive and have none); a mode with `λ ≤ 0` gets frequency 0.
 
 use std::f64::consts::PI;
