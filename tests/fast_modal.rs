@@ -128,7 +128,14 @@ fn shells_of_another_section_are_computed_not_rotated() {
     let designs = designs();
     let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
     let mut other = designs[0].clone();
-    other.actuator.as_mut().unwrap().wing.thickness *= 1.2;
+    other
+        .actuator
+        .as_mut()
+        .unwrap()
+        .wing
+        .as_mut()
+        .unwrap()
+        .thickness *= 1.2;
     other.actuator.as_mut().unwrap().crank_angle_deg = 120.0;
     let got = fast.evaluate(&expanded(&other), "test").expect("fast");
     assert_eq!(got.rotated_shells, 0);
@@ -243,7 +250,7 @@ fn tracked_mode_1_is_the_flapping_mode_where_modes_1_and_2_swap() {
         a.crank / a.ground,
         a.coupler / a.ground,
         a.rocker / a.ground,
-        a.compliant_segment.length,
+        a.compliant_segment.as_ref().unwrap().length,
     ];
     // The requirements' template is the fixture design's: same model at its crank angle.
     let from_requirements = r.design_for(x, "crossing");
@@ -310,4 +317,29 @@ fn tracked_mode_1_is_the_flapping_mode_where_modes_1_and_2_swap() {
         flapping_peak > raw_mode_1_peak + 1.0,
         "{flapping_peak} vs {raw_mode_1_peak}"
     );
+}
+
+/// 3-node shells enter the fast evaluation as the full assembly has them: a cantilever plate
+/// meshed into triangles, and the same plate 20 % thicker evaluated on the first one's
+/// pattern, against `analyze` (frequencies to 1e-9).
+#[test]
+fn triangle_shells_agree_with_analyze() {
+    let mut v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("cases/cantilever-plate.json").expect("case"),
+    )
+    .expect("json");
+    v["shells"][0]["triangles"] = true.into();
+    let reference: Design = serde_json::from_value(v.clone()).expect("design");
+    reference.validate("plate.json").expect("valid");
+    let thickness = v["shells"][0]["thickness"].as_f64().expect("thickness");
+    v["shells"][0]["thickness"] = (1.2 * thickness).into();
+    let thicker: Design = serde_json::from_value(v).expect("design");
+    let fast = FastModal::new(&reference, "plate.json", MODES).expect("fast set-up");
+    for design in [&reference, &thicker] {
+        let got = fast.evaluate(design, "plate.json").expect("fast modes");
+        let want = analyze_frequencies(design);
+        for (g, w) in got.frequencies_hz.iter().zip(&want) {
+            assert!(((g - w) / w).abs() <= 1e-9, "fast {g} Hz, analyze {w} Hz");
+        }
+    }
 }

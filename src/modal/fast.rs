@@ -3,8 +3,8 @@
 //! [`super::analyze_design`] within about 1e-10 relative (the square of the residual
 //! tolerance [`FAST_TOLERANCE`]; `tests/fast_modal.rs` checks 1e-9).
 //!
-//! Model: the same linear modal analysis as `analyze` — the design's beam, shell, point-mass
-//! and spring matrices, the constraints eliminated exactly (`u = T q`, Cook et al.,
+//! Model: the same linear modal analysis as `analyze` — the design's beam, 4-node and 3-node
+//! shell, point-mass and spring matrices, the constraints eliminated exactly (`u = T q`, Cook et al.,
 //! *Concepts and Applications of FEA*, §9.2), `Tᵀ K T φ = λ Tᵀ M T φ` — with no prestress and
 //! proportional (Rayleigh) damping only.
 //!
@@ -20,8 +20,8 @@
 //! block of every solve. A design whose topology or constraint equations differ from the
 //! reference is refused ([`FastModalError::Topology`]); the caller analyses it in full.
 //!
-//! Per design: mesh generation, the element matrices — the links' computed afresh (their
-//! lengths and angles change with every design), the wing's shell elements rotated from the
+//! Per design: mesh generation, the element matrices — the links' and 3-node shells' computed
+//! afresh (the links' lengths and angles change with every design), the wing's 4-node shells rotated from the
 //! reference's when their nodes are a rigid motion of the reference's (within
 //! [`RIGID_MOTION_TOLERANCE`]: the wing only turns with the rocker) — the planned scatter, one
 //! numeric factorization and a few restarts of the block Krylov iteration from a start block
@@ -40,7 +40,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::assembly::constraints::{self, ConstraintEquation, Reduction};
-use crate::assembly::{with_beam_element, with_shell_element};
+use crate::assembly::{with_beam_element, with_shell_element, with_triangle_element};
 use crate::design::Design;
 use crate::element::shell::ShellElement;
 use crate::element::DOFS_PER_NODE;
@@ -502,6 +502,7 @@ fn topology(design: &Design, mesh: &Mesh, file: &str) -> Result<Topology, Error>
     let mut groups: Vec<Vec<usize>> = Vec::new();
     groups.extend(mesh.beams.iter().map(|b| b.nodes.to_vec()));
     groups.extend(mesh.shells.iter().map(|s| s.nodes.to_vec()));
+    groups.extend(mesh.triangles.iter().map(|t| t.nodes.to_vec()));
     groups.extend(design.point_masses.iter().map(|pm| vec![node(pm.point)]));
     groups.extend(
         design
@@ -553,6 +554,13 @@ fn contributions(
         })?;
         k.push(ke);
         m.push(me);
+    }
+    for i in 0..mesh.triangles.len() {
+        let (ke, me) = with_triangle_element(design, mesh, i, file, |el| {
+            Ok((el.stiffness()?, el.consistent_mass()?))
+        })?;
+        k.push(ke.as_slice().to_vec());
+        m.push(me.as_slice().to_vec());
     }
     const B: usize = DOFS_PER_NODE;
     for pm in &design.point_masses {
