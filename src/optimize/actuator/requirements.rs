@@ -77,7 +77,7 @@ pub struct Requirements {
 }
 
 /// The population and generation count a requirements file recommends: a study with cycle
-/// quantities (≈ 1 s per evaluated design) is meant for a small population.
+/// quantities (about half a second per evaluated design) is meant for a small population.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SearchSettings {
