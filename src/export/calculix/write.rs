@@ -278,10 +278,7 @@ impl Writer<'_> {
         } = plan;
         let mut next_element = 1usize;
         let mut beam_sets: Vec<(String, usize, bool, bool)> = Vec::new(); // name, line, half, offset
-        let mut line_elements: Vec<Vec<usize>> = vec![Vec::new(); design.beams.len()];
-        for (e, b) in mesh.beams.iter().enumerate() {
-            line_elements[b.line].push(e);
-        }
+        let line_elements = by_feature(design.beams.len(), mesh.beams.iter().map(|b| b.line));
         for (li, elements) in line_elements.iter().enumerate() {
             if elements.is_empty() {
                 continue;
@@ -310,10 +307,7 @@ impl Writer<'_> {
             );
         }
         let mut shell_sets: Vec<(String, usize, bool, bool)> = Vec::new();
-        let mut patch_elements: Vec<Vec<usize>> = vec![Vec::new(); design.shells.len()];
-        for (e, s) in mesh.shells.iter().enumerate() {
-            patch_elements[s.patch].push(e);
-        }
+        let patch_elements = by_feature(design.shells.len(), mesh.shells.iter().map(|s| s.patch));
         for (pi, elements) in patch_elements.iter().enumerate() {
             if elements.is_empty() {
                 continue;
@@ -348,10 +342,8 @@ impl Writer<'_> {
                 },
             );
         }
-        let mut patch_triangles: Vec<Vec<usize>> = vec![Vec::new(); design.shells.len()];
-        for (e, t) in mesh.triangles.iter().enumerate() {
-            patch_triangles[t.patch].push(e);
-        }
+        let patch_triangles =
+            by_feature(design.shells.len(), mesh.triangles.iter().map(|t| t.patch));
         for (pi, elements) in patch_triangles.iter().enumerate() {
             if elements.is_empty() {
                 continue;
@@ -703,6 +695,16 @@ impl Writer<'_> {
         }
         Ok(())
     }
+}
+
+/// The element numbers of each of `count` features (beam lines, shell patches), given each
+/// element's feature in element order.
+fn by_feature(count: usize, features: impl Iterator<Item = usize>) -> Vec<Vec<usize>> {
+    let mut out = vec![Vec::new(); count];
+    for (e, f) in features.enumerate() {
+        out[f].push(e);
+    }
+    out
 }
 
 /// A feature's elements as up to three `*ELEMENT` blocks, numbered from `next_element`:
