@@ -954,3 +954,25 @@ fn cli_reports_bad_actuator_input_with_exit_code_2() {
         "{stderr}"
     );
 }
+
+/// A loss factor on a `"pin"` segment has nothing to act on (the pin stores no strain
+/// energy): a warning naming the key, and the damping ratios equal those of the same pin
+/// without it (the same model, so equal to round-off).
+#[test]
+fn a_loss_factor_on_a_pinned_segment_is_warned_about() {
+    let mut v = coarse_json();
+    v["actuator"]["compliant_segment"]["model"] = json!("pin");
+    assert!(expand(&v, "pin").warnings.is_empty());
+    let plain = analyze_design(&design(&v, "pin"), "pin", &options(2)).unwrap();
+    v["actuator"]["compliant_segment"]["loss_factor"] = json!(0.05);
+    let w = expand(&v, "pin with eta").warnings;
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("actuator.compliant_segment.loss_factor") && w[0].contains("pin"),
+        "{w:?}"
+    );
+    let damped = analyze_design(&design(&v, "pin with eta"), "pin with eta", &options(2)).unwrap();
+    for (a, b) in plain.result.modes.iter().zip(&damped.result.modes) {
+        assert_eq!(a.damping_ratio, b.damping_ratio);
+    }
+}

@@ -133,6 +133,11 @@ pub(super) fn segment_warnings(
             act.rocker / seg.gamma
         ));
     }
+    if seg.model == SegmentModel::Pin && seg.loss_factor.is_some() {
+        out.push(
+            "actuator.compliant_segment.loss_factor: has no effect with \"model\": \"pin\" (a plain pin at D stores no strain energy, so nothing dissipates there): use \"prbm\" or \"beam\", or remove it".to_string(),
+        );
+    }
     if depth > 0.0 && seg.length < MIN_SEGMENT_SLENDERNESS * depth {
         out.push(format!(
             "actuator.compliant_segment.length: the segment is only {:.1} times its in-plane depth ({:.3} mm over {:.3} mm): the PRBM constants assume a slender Euler–Bernoulli beam (L/h ≥ {MIN_SEGMENT_SLENDERNESS})",
