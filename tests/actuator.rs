@@ -11,6 +11,9 @@
 //! Runtime: every FE case but the CLI run uses a coarse wing (6 × 2 shells, ≈ 250 DOF), so each
 //! analysis takes tens of milliseconds in release mode.
 
+mod common;
+
+use common::{freudenstein_open, rocker_speed_ratio};
 use std::f64::consts::{PI, TAU};
 
 use approx::assert_relative_eq;
@@ -101,29 +104,6 @@ fn flapping_mode(a: &ModalAnalysis, ex: &ExpandedActuator) -> usize {
 
 fn num(v: &Value) -> f64 {
     v.as_f64().expect("a number")
-}
-
-/// Open-circuit four-bar position by Freudenstein's equation (Norton, *Design of Machinery*,
-/// §4.5) — an independent route from the library's law-of-cosines solution. Returns (θ₃, θ₄).
-fn freudenstein_open(a: f64, b: f64, c: f64, d: f64, t2: f64) -> (f64, f64) {
-    let (k1, k2, k3) = (
-        d / a,
-        d / c,
-        (a * a - b * b + c * c + d * d) / (2.0 * a * c),
-    );
-    let aa = t2.cos() - k1 - k2 * t2.cos() + k3;
-    let bb = -2.0 * t2.sin();
-    let cc = k1 - (k2 + 1.0) * t2.cos() + k3;
-    let t4 = 2.0 * (-bb - (bb * bb - 4.0 * aa * cc).sqrt()).atan2(2.0 * aa);
-    // θ₃ from the closed loop: B + b e^{iθ₃} = D + c e^{iθ₄}.
-    let (cx, cy) = (d + c * t4.cos(), c * t4.sin());
-    let t3 = (cy - a * t2.sin()).atan2(cx - a * t2.cos());
-    (t3, t4)
-}
-
-/// ω₄/ω₂ = a sin(θ₂ − θ₃) / (c sin(θ₄ − θ₃)) (Norton §6.7).
-fn rocker_speed_ratio(a: f64, c: f64, t2: f64, t3: f64, t4: f64) -> f64 {
-    a * (t2 - t3).sin() / (c * (t4 - t3).sin())
 }
 
 fn wrap_deg(x: f64) -> f64 {

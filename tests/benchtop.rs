@@ -92,19 +92,7 @@ impl Rig {
     /// K₁ cos θ₄ − K₂ cos θ₂ + K₃ = cos(θ₂ − θ₄) solved as the half-angle quadratic (Norton,
     /// *Design of Machinery*, §4.5, the "−√" root), θ₃ from the closed loop.
     fn angles(&self, t2: f64) -> (f64, f64) {
-        let (a, b, c, d) = (self.a, self.b, self.c, self.d);
-        let (k1, k2, k3) = (
-            d / a,
-            d / c,
-            (a * a - b * b + c * c + d * d) / (2.0 * a * c),
-        );
-        let aa = t2.cos() - k1 - k2 * t2.cos() + k3;
-        let bb = -2.0 * t2.sin();
-        let cc = k1 - (k2 + 1.0) * t2.cos() + k3;
-        let t4 = 2.0 * (-bb - (bb * bb - 4.0 * aa * cc).sqrt()).atan2(2.0 * aa);
-        let (cx, cy) = (d + c * t4.cos(), c * t4.sin());
-        let t3 = (cy - a * t2.sin()).atan2(cx - a * t2.cos());
-        (t3, t4)
+        common::freudenstein_open(self.a, self.b, self.c, self.d, t2)
     }
 
     /// ω₃/ω₂ = a sin(θ₄ − θ₂)/(b sin(θ₃ − θ₄)), ω₄/ω₂ = a sin(θ₂ − θ₃)/(c sin(θ₄ − θ₃))
@@ -113,7 +101,7 @@ impl Rig {
         let (t3, t4) = self.angles(t2);
         (
             self.a * (t4 - t2).sin() / (self.b * (t3 - t4).sin()),
-            self.a * (t2 - t3).sin() / (self.c * (t4 - t3).sin()),
+            common::rocker_speed_ratio(self.a, self.c, t2, t3, t4),
         )
     }
 

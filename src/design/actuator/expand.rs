@@ -366,25 +366,21 @@ impl Design {
         }
 
         let rocker_spec = &act.links.rocker;
+        // Every model turns the rocker about its pivot at D on the fuselage; the models differ
+        // in what else holds it there.
+        let ground_d = add(d);
+        joints.push(Joint::Revolute {
+            points: [ground_d, rocker_d],
+            axis: hinge,
+            damping: None,
+        });
+        supports.push(ground_support(ground_d));
         match seg_model {
             SegmentModel::Pin => {
-                let ground_d = add(d);
                 beams.push(link([rocker_c, rocker_d], rocker_spec, part::ROCKER));
-                joints.push(Joint::Revolute {
-                    points: [ground_d, rocker_d],
-                    axis: hinge,
-                    damping: None,
-                });
-                supports.push(ground_support(ground_d));
             }
             SegmentModel::Prbm => {
-                let ground_d = add(d);
                 beams.push(link([rocker_c, rocker_d], rocker_spec, part::ROCKER));
-                joints.push(Joint::Revolute {
-                    points: [ground_d, rocker_d],
-                    axis: hinge,
-                    damping: None,
-                });
                 springs.push(Spring {
                     points: vec![ground_d, rocker_d],
                     stiffness: mechanism.prbm_stiffness,
@@ -392,7 +388,6 @@ impl Design {
                     rotation_axis: Some(hinge),
                     part: Some(part::COMPLIANT_SEGMENT.to_string()),
                 });
-                supports.push(ground_support(ground_d));
             }
             SegmentModel::Beam => {
                 let seg = seg.expect("the beam model belongs to a compliant segment");
@@ -401,13 +396,6 @@ impl Design {
                 // two share no node): clamped to the fuselage (1 − γ)L behind D, its free end
                 // pinned to the rocker at the junction γL from D (at C itself when γL = c) —
                 // Howell's fixed–pinned segment, loaded at its free end by a force only.
-                let ground_d = add(d);
-                joints.push(Joint::Revolute {
-                    points: [ground_d, rocker_d],
-                    axis: hinge,
-                    damping: None,
-                });
-                supports.push(ground_support(ground_d));
                 let offset =
                     Vector3::new(rocker_offset(self, &rocker_spec.section, file)?, 0.0, 0.0);
                 let geometry = SegmentGeometry::of(act.rocker, seg);
