@@ -69,12 +69,24 @@ pub fn solve_static(
     )?;
     let mut ws = PencilWorkspace::default();
     if let Some(factor) = pencil.factor_llt(0.0) {
-        let mut rhs = Mat::<f64>::from_fn(f.len(), 1, |i, _| f[i]);
+        // One block solve serves the load and the probe's first inverse-iteration step:
+        // `[f, M X₀]` (the factor is read once for all columns).
+        let (block, steps) = PROBE;
+        let x0 = probe_start(f.len(), block);
+        let mx0 = if is_massless(m) { x0 } else { apply(m, &x0) };
+        let mut rhs = Mat::<f64>::from_fn(f.len(), 1 + mx0.ncols(), |i, j| {
+            if j == 0 {
+                f[i]
+            } else {
+                mx0[(i, j - 1)]
+            }
+        });
         pencil.solve_in_place(&factor, rhs.as_mut(), &mut ws);
         let mut q: Vec<f64> = (0..f.len()).map(|i| rhs[(i, 0)]).collect();
         refine(&pencil, &factor, f, &mut q, &mut ws);
         let finite = q.iter().all(|v| v.is_finite());
-        let probe = ritz_vectors(&pencil, &factor, m, PROBE, &mut ws);
+        let first = rhs.as_ref().subcols(1, mx0.ncols()).to_owned();
+        let probe = ritz_vectors_from(&pencil, &factor, m, first, steps - 1, &mut ws);
         if finite && !probe.iter().any(|v| is_free(v)) {
             return Ok(StaticSolution::Solved {
                 q,
@@ -100,9 +112,17 @@ pub fn solve_static(
     })
 }
 
-/// Iterative refinement `q ← q + K⁻¹(f − K q)` while the residual falls (at most
-/// [`REFINEMENT_STEPS`] steps): recovers the digits the factorization of an ill-conditioned K
-/// (thin shells on stiff beams) loses, so the reactions balance the loads to round-off.
+/// Iterative refinement `q ← q + K⁻¹(f − K q)` in working precision, driven by the
+/// componentwise backward error `ω = maxᵢ |f − K q|ᵢ / (|K| |q| + |f|)ᵢ` as in LAPACK's
+/// `dporfs` (Arioli, Demmel & Duff, *SIAM J. Matrix Anal. Appl.* 10, 1989): a step is taken
+/// while ω exceeds the rounding floor of its own evaluation and the previous step at least
+/// halved it (at most [`REFINEMENT_STEPS`] steps). The floor is `γ_{c+1} = (c+1)u / (1 − (c+1)u)`
+/// with `c` the most nonzeros in a column of K and `u = 2⁻⁵³`: the computed residual of a row
+/// with `c` terms is only known to within `γ_{c+1} (|K| |q| + |f|)ᵢ` (Higham, *Accuracy and
+/// Stability of Numerical Algorithms*, 2nd ed., §3.5 and §12.2), so below it a step cannot
+/// lower ω. Refinement recovers the digits the factorization of an ill-conditioned K (thin
+/// shells on stiff beams) loses, so the reactions balance the loads to round-off; a backward
+/// stable solve, the usual case, takes no step.
 fn refine(
     pencil: &SparsePencil<'_>,
     factor: &PencilFactor,
@@ -110,40 +130,68 @@ fn refine(
     q: &mut [f64],
     ws: &mut PencilWorkspace,
 ) {
-    let residual = |q: &[f64]| -> Mat<f64> {
-        let x = Mat::<f64>::from_fn(q.len(), 1, |i, _| q[i]);
-        let kx = apply(pencil.k, &x);
-        Mat::<f64>::from_fn(q.len(), 1, |i, _| f[i] - kx[(i, 0)])
-    };
-    let norm = |r: &Mat<f64>| {
-        (0..r.nrows())
-            .map(|i| r[(i, 0)].powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
-    let mut r = residual(q);
-    let mut last = norm(&r);
-    let f_norm = f.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let k = pencil.k;
+    let widest = (0..k.ncols())
+        .map(|j| k.symbolic().col_range(j).len())
+        .max()
+        .unwrap_or(0);
+    let cu = (widest + 1) as f64 * f64::EPSILON / 2.0;
+    let floor = cu / (1.0 - cu);
+    let (mut r, mut omega) = residual_and_backward_error(k, f, q);
+    let mut previous = f64::INFINITY;
     for _ in 0..REFINEMENT_STEPS {
-        // At the rounding floor of f already: nothing to gain.
-        if last <= 16.0 * f64::EPSILON * f_norm || !last.is_finite() {
+        if !(omega > floor && omega <= 0.5 * previous) {
             return;
         }
-        pencil.solve_in_place(factor, r.as_mut(), ws);
-        let trial: Vec<f64> = q.iter().enumerate().map(|(i, v)| v + r[(i, 0)]).collect();
-        let r_trial = residual(&trial);
-        let now = norm(&r_trial);
-        if now.is_nan() || now >= last {
+        let mut dq = Mat::<f64>::from_fn(q.len(), 1, |i, _| r[i]);
+        pencil.solve_in_place(factor, dq.as_mut(), ws);
+        let trial: Vec<f64> = q.iter().enumerate().map(|(i, v)| v + dq[(i, 0)]).collect();
+        let (r_trial, omega_trial) = residual_and_backward_error(k, f, &trial);
+        if !(omega_trial < omega) {
             return;
         }
         q.copy_from_slice(&trial);
-        r = r_trial;
-        last = now;
+        (r, previous, omega) = (r_trial, omega, omega_trial);
     }
 }
 
 /// Most refinement steps of a static solve.
 const REFINEMENT_STEPS: usize = 3;
+
+/// The residual `r = f − K q` and the componentwise backward error
+/// `maxᵢ |rᵢ| / (|K| |q| + |f|)ᵢ` (rows whose denominator vanishes count only if their
+/// residual does not; NaN if anything is not finite), in one pass over `K`.
+fn residual_and_backward_error(
+    k: SparseColMatRef<'_, usize, f64>,
+    f: &[f64],
+    q: &[f64],
+) -> (Vec<f64>, f64) {
+    let mut r = f.to_vec();
+    let mut scale: Vec<f64> = f.iter().map(|v| v.abs()).collect();
+    for (j, &qj) in q.iter().enumerate() {
+        let range = k.symbolic().col_range(j);
+        let rows = &k.symbolic().row_idx()[range.clone()];
+        for (&i, &v) in rows.iter().zip(&k.val()[range]) {
+            r[i] -= v * qj;
+            scale[i] += (v * qj).abs();
+        }
+    }
+    let mut omega = 0.0f64;
+    for (ri, si) in r.iter().zip(&scale) {
+        let ratio = if *si > 0.0 {
+            ri.abs() / si
+        } else if *ri == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        };
+        if ratio.is_nan() {
+            return (r, f64::NAN);
+        }
+        omega = omega.max(ratio);
+    }
+    (r, omega)
+}
 
 /// `y = A x` for one vector.
 fn apply(a: SparseColMatRef<'_, usize, f64>, x: &Mat<f64>) -> Mat<f64> {
@@ -178,6 +226,20 @@ fn orthonormalize(x: &mut Mat<f64>) {
     }
 }
 
+/// The probe's fixed start block: `block` orthonormal columns from an xorshift sequence (the
+/// same probe, and the same report, on every run).
+fn probe_start(n: usize, block: usize) -> Mat<f64> {
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut x = Mat::<f64>::from_fn(n, block.min(n), |_, _| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    });
+    orthonormalize(&mut x);
+    x
+}
+
 /// Ritz vectors of `(K, M)` from `steps` of block inverse iteration with `block` vectors on a
 /// factorization of `K − σM`, lowest Ritz value first.
 fn ritz_vectors(
@@ -187,18 +249,29 @@ fn ritz_vectors(
     (block, steps): (usize, usize),
     ws: &mut PencilWorkspace,
 ) -> Vec<Vec<f64>> {
-    let n = pencil.dim();
-    let b = block.min(n);
-    // A fixed xorshift start: the same probe, and the same report, on every run.
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-    let mut x = Mat::<f64>::from_fn(n, b, |_, _| {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    });
+    let x = probe_start(pencil.dim(), block);
+    let mut y = if is_massless(m) { x } else { apply(m, &x) };
+    pencil.solve_in_place(factor, y.as_mut(), ws);
+    ritz_vectors_from(pencil, factor, m, y, steps.saturating_sub(1), ws)
+}
+
+fn is_massless(m: SparseColMatRef<'_, usize, f64>) -> bool {
+    m.val().iter().all(|&v| v == 0.0)
+}
+
+/// [`ritz_vectors`] continued from the first step's images `y = (K − σM)⁻¹ M X₀`: `steps`
+/// more steps, then the Rayleigh–Ritz step.
+fn ritz_vectors_from(
+    pencil: &SparsePencil<'_>,
+    factor: &PencilFactor,
+    m: SparseColMatRef<'_, usize, f64>,
+    mut x: Mat<f64>,
+    steps: usize,
+    ws: &mut PencilWorkspace,
+) -> Vec<Vec<f64>> {
+    let (n, b) = (x.nrows(), x.ncols());
+    let massless = is_massless(m);
     orthonormalize(&mut x);
-    let massless = m.val().iter().all(|&v| v == 0.0);
     for _ in 0..steps {
         let mut y = if massless { x.clone() } else { apply(m, &x) };
         pencil.solve_in_place(factor, y.as_mut(), ws);
@@ -250,4 +323,75 @@ fn ascending(values: &[f64]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..values.len()).collect();
     order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
     order
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::{SparseColMat, Triplet};
+
+    /// Stiffness and unit mass of a chain of `k.len()` springs in series, fixed at the left,
+    /// both triangles stored.
+    fn spring_chain(k: &[f64]) -> (SparseColMat<usize, f64>, SparseColMat<usize, f64>) {
+        let n = k.len();
+        let mut t = Vec::new();
+        for (e, &ke) in k.iter().enumerate() {
+            // Spring e joins node e (the support when e = 0) and node e + 1; unknowns are
+            // nodes 1..=n, so spring e couples unknowns e − 1 and e.
+            t.push(Triplet::new(e, e, ke));
+            if e > 0 {
+                t.push(Triplet::new(e - 1, e - 1, ke));
+                t.push(Triplet::new(e - 1, e, -ke));
+                t.push(Triplet::new(e, e - 1, -ke));
+            }
+        }
+        let stiffness = SparseColMat::try_new_from_triplets(n, n, &t).unwrap();
+        let unit: Vec<_> = (0..n).map(|i| Triplet::new(i, i, 1.0)).collect();
+        (stiffness, SparseColMat::try_new_from_triplets(n, n, &unit).unwrap())
+    }
+
+    /// A chain alternating stiff (10¹² N/m) and soft (1 N/m) springs under a tip force P: the
+    /// exact displacement of node i is P Σ_{e≤i} 1/k_e (springs in series). Twelve decades
+    /// between neighbouring stiffnesses, yet the solution matches to round-off and the
+    /// componentwise backward error is at its floor (Cholesky is backward stable; refinement
+    /// takes no step).
+    #[test]
+    fn stiff_soft_spring_chain_matches_the_series_formula() {
+        let springs: Vec<f64> = (0..40).map(|e| if e % 2 == 0 { 1e12 } else { 1.0 }).collect();
+        let (k, m) = spring_chain(&springs);
+        let p = 3.0;
+        let mut f = vec![0.0; springs.len()];
+        f[springs.len() - 1] = p;
+        let StaticSolution::Solved { q, .. } =
+            solve_static(k.as_ref(), m.as_ref(), &f, &|_| false).unwrap()
+        else {
+            panic!("a chain fixed at one end is held");
+        };
+        let mut exact = 0.0;
+        for (i, &ke) in springs.iter().enumerate() {
+            exact += p / ke;
+            assert!(
+                (q[i] - exact).abs() <= 1e-13 * exact,
+                "node {}: {} against {exact}",
+                i + 1,
+                q[i]
+            );
+        }
+        let (_, omega) = residual_and_backward_error(k.as_ref(), &f, &q);
+        // The floor γ_{c+1} ≈ 4u = 2ε with c = 3 nonzeros per column (tridiagonal).
+        assert!(omega <= 2.0 * f64::EPSILON, "backward error {omega:e}");
+    }
+
+    /// A free chain (no spring to the support) is reported free, not solved.
+    #[test]
+    fn a_loose_chain_is_free() {
+        let springs = [0.0, 5.0, 5.0];
+        let (k, m) = spring_chain(&springs);
+        let is_free = |v: &[f64]| {
+            let spread = v.iter().fold(0.0f64, |a, x| a.max((x - v[0]).abs()));
+            spread <= 1e-8 * v[0].abs()
+        };
+        let out = solve_static(k.as_ref(), m.as_ref(), &[0.0, 0.0, 1.0], &is_free).unwrap();
+        assert!(matches!(out, StaticSolution::Free { motions } if !motions.is_empty()));
+    }
 }
