@@ -91,7 +91,7 @@ fn design_summary(s: &mut String, r: &ModalResult) {
         SturmCheck::Failed => "FAILED",
         SturmCheck::NotApplicable => "not applicable",
     };
-    let damping = super::damping_summary(r);
+    let damping = super::modal_report::damping_summary(r);
     let _ = writeln!(s, "## Design summary\n");
     let _ = writeln!(s, "| Quantity | Value |\n|---|---|");
     let _ = writeln!(s, "| Independent DOFs | {} |", r.dofs);
@@ -259,7 +259,7 @@ fn modal_table(s: &mut String, r: &ModalResult) {
             i.rx,
             i.ry,
             i.rz,
-            cell(&super::dominant_part_text(m)),
+            cell(&super::modal_report::dominant_part_text(m)),
             significant(m.residual, 2),
             significant(m.backward_error, 2),
             if m.converged { "yes" } else { "**NO**" }
