@@ -72,8 +72,9 @@ impl SectionSpec {
 }
 
 /// Elements formed in parallel per batch, then scattered in element order: bounds the memory
-/// held in element matrices while keeping the sum independent of the thread count.
-const ELEMENT_BATCH: usize = 4096;
+/// held in element matrices (one buffer of this many element pairs, reused by every batch:
+/// 9.4 MB for 24-DOF shells) while keeping the sum independent of the thread count.
+const ELEMENT_BATCH: usize = 1024;
 
 /// Forms the stiffness and mass of elements `0..count` (`form`) in parallel batches and adds
 /// them to `kb` and `mb` on the element's nodes (`nodes`), in element order. Without `mb` the
@@ -87,15 +88,19 @@ fn scatter_elements<'m, const N: usize>(
     form: impl Fn(usize) -> Result<(SMatrix<f64, N, N>, SMatrix<f64, N, N>), Error> + Sync,
 ) -> Result<f64, Error> {
     let mut translational_mass = 0.0;
+    let mut buffer = vec![(SMatrix::zeros(), SMatrix::zeros()); ELEMENT_BATCH.min(count)];
     for first in (0..count).step_by(ELEMENT_BATCH) {
         let batch = first..(first + ELEMENT_BATCH).min(count);
-        let mats: Vec<_> = batch
-            .clone()
-            .into_par_iter()
-            .map(&form)
-            .collect::<Result<_, Error>>()?;
+        let mats = &mut buffer[..batch.len()];
+        mats.par_iter_mut()
+            .enumerate()
+            .try_for_each(|(offset, slot)| -> Result<(), Error> {
+                *slot = form(first + offset)?;
+                Ok(())
+            })?;
+        let mats = &*mats;
         let scatter_k = |kb: &mut NodeBlockMatrix| {
-            for (i, (k, _)) in batch.clone().zip(&mats) {
+            for (i, (k, _)) in batch.clone().zip(mats) {
                 kb.add_element(nodes(i), k.as_slice());
             }
         };
@@ -105,7 +110,7 @@ fn scatter_elements<'m, const N: usize>(
                 rayon::join(
                     || scatter_k(kb),
                     || {
-                        for (i, (_, m)) in batch.clone().zip(&mats) {
+                        for (i, (_, m)) in batch.clone().zip(mats) {
                             mb.add_element(nodes(i), m.as_slice());
                         }
                     },
@@ -113,7 +118,7 @@ fn scatter_elements<'m, const N: usize>(
             }
             None => {
                 scatter_k(kb);
-                for (_, m) in &mats {
+                for (_, m) in mats {
                     translational_mass += x_translational_mass(m);
                 }
             }

@@ -347,7 +347,10 @@ mod tests {
         }
         let stiffness = SparseColMat::try_new_from_triplets(n, n, &t).unwrap();
         let unit: Vec<_> = (0..n).map(|i| Triplet::new(i, i, 1.0)).collect();
-        (stiffness, SparseColMat::try_new_from_triplets(n, n, &unit).unwrap())
+        (
+            stiffness,
+            SparseColMat::try_new_from_triplets(n, n, &unit).unwrap(),
+        )
     }
 
     /// A chain alternating stiff (10¹² N/m) and soft (1 N/m) springs under a tip force P: the
@@ -357,7 +360,9 @@ mod tests {
     /// takes no step).
     #[test]
     fn stiff_soft_spring_chain_matches_the_series_formula() {
-        let springs: Vec<f64> = (0..40).map(|e| if e % 2 == 0 { 1e12 } else { 1.0 }).collect();
+        let springs: Vec<f64> = (0..40)
+            .map(|e| if e % 2 == 0 { 1e12 } else { 1.0 })
+            .collect();
         let (k, m) = spring_chain(&springs);
         let p = 3.0;
         let mut f = vec![0.0; springs.len()];

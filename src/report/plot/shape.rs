@@ -414,20 +414,18 @@ impl<'a> ModeShapeFigure<'a> {
                             let (s0, s1) = (a as f64 / sub as f64, (a + 1) as f64 / sub as f64);
                             let (t0, t1) = (b as f64 / sub as f64, (b + 1) as f64 / sub as f64);
                             let corners = [(s0, t0), (s1, t0), (s1, t1), (s0, t1)];
-                            let pts: Vec<(i32, i32)> = corners
-                                .iter()
-                                .map(|&(s, t)| {
-                                    let (x, y, _) = bilinear(s, t);
-                                    ipt(x, y)
-                                })
-                                .collect();
+                            let facet = corners.map(|(s, t)| {
+                                let (x, y, _) = bilinear(s, t);
+                                (x, y)
+                            });
                             let (_, _, v) = bilinear(0.5 * (s0 + s1), 0.5 * (t0 + t1));
-                            let colour = turbo(v);
-                            area.draw(&Polygon::new(pts.clone(), colour.filled()))?;
-                            // Close the hairline seams the rasteriser leaves between facets.
-                            let mut closed = pts;
-                            closed.push(closed[0]);
-                            area.draw(&PathElement::new(closed, colour.stroke_width(1)))?;
+                            // Grown by half a pixel on every side, so neighbouring facets
+                            // overlap and the rasteriser leaves no hairline seam between them.
+                            let pts: Vec<(i32, i32)> = grown(&facet, SEAM_OVERLAP * px)
+                                .into_iter()
+                                .map(|(x, y)| ipt(x, y))
+                                .collect();
+                            area.draw(&Polygon::new(pts, turbo(v).filled()))?;
                         }
                     }
                     if outline {
@@ -542,6 +540,51 @@ pub(super) fn free_edges(shells: &[[usize; 4]]) -> Vec<[usize; 2]> {
 }
 
 /// Twice the signed area's magnitude / 2: the area of the projected quadrilateral.
+/// How far each shell facet is grown beyond its edges (pixels at the drawing's scale): half a
+/// pixel, so two neighbours overlap by one and no background shows through the seam.
+const SEAM_OVERLAP: f64 = 0.5;
+
+/// The polygon `c` with every edge moved outward by `by` (vertices on the mitre of their two
+/// edges, the mitre capped at `2 by` for sharp corners); repeated corners (a triangle's
+/// collapsed edge) are dropped first. A polygon without area is returned as it is.
+fn grown(c: &[(f64, f64)], by: f64) -> Vec<(f64, f64)> {
+    let mut p: Vec<(f64, f64)> = Vec::with_capacity(c.len());
+    for &q in c {
+        if p.last() != Some(&q) {
+            p.push(q);
+        }
+    }
+    while p.len() > 1 && p.first() == p.last() {
+        p.pop();
+    }
+    let n = p.len();
+    let signed: f64 = (0..n)
+        .map(|j| {
+            let (a, b) = (p[j], p[(j + 1) % n]);
+            a.0 * b.1 - b.0 * a.1
+        })
+        .sum();
+    if n < 3 || signed == 0.0 || !signed.is_finite() {
+        return p;
+    }
+    // Outward unit normal of edge j (p[j] → p[j+1]) for either orientation.
+    let side = signed.signum();
+    let normal = |j: usize| {
+        let (a, b) = (p[j], p[(j + 1) % n]);
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let len = dx.hypot(dy);
+        (side * dy / len, -side * dx / len)
+    };
+    (0..n)
+        .map(|j| {
+            let (n1, n2) = (normal((j + n - 1) % n), normal(j));
+            let (sx, sy) = (n1.0 + n2.0, n1.1 + n2.1);
+            let scale = by / (1.0 + n1.0 * n2.0 + n1.1 * n2.1).max(0.5);
+            (p[j].0 + scale * sx, p[j].1 + scale * sy)
+        })
+        .collect()
+}
+
 fn polygon_area(c: &[(f64, f64); 4]) -> f64 {
     let mut s = 0.0;
     for j in 0..4 {
@@ -568,4 +611,50 @@ fn mean_shell_edge(shells: &[[usize; 4]], screen: &[(f64, f64)]) -> f64 {
         }
     }
     sum / edges.max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::grown;
+
+    /// A unit square grown by 0.5 on each side is the square −0.5…1.5, whichever way it turns.
+    #[test]
+    fn grown_square_moves_every_edge_outward() {
+        let ccw = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+        let mut cw = ccw;
+        cw.reverse();
+        for square in [ccw, cw] {
+            for ((x, y), (x0, y0)) in grown(&square, 0.5).into_iter().zip(square) {
+                assert!((x - (2.0 * x0 - 0.5)).abs() < 1e-12, "x {x} from {x0}");
+                assert!((y - (2.0 * y0 - 0.5)).abs() < 1e-12, "y {y} from {y0}");
+            }
+        }
+    }
+
+    /// A triangle stored as a quad with a repeated corner grows as the triangle: an
+    /// equilateral one (60° corners, just inside the mitre cap) grown by `by` has every grown
+    /// corner at distance `by` outside both of its edges' lines.
+    #[test]
+    fn grown_collapsed_quad_is_a_grown_triangle() {
+        let h = 3f64.sqrt();
+        let quad = [(0.0, 0.0), (2.0, 0.0), (1.0, h), (1.0, h)];
+        let g = grown(&quad, 0.25);
+        assert_eq!(g.len(), 3);
+        let corners = [quad[0], quad[1], quad[2]];
+        // Signed distance outside the edge a → b of the counter-clockwise triangle.
+        let outside = |p: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            (dy * (p.0 - a.0) - dx * (p.1 - a.1)) / dx.hypot(dy)
+        };
+        for j in 0..3 {
+            let before = (corners[(j + 2) % 3], corners[j]);
+            let after = (corners[j], corners[(j + 1) % 3]);
+            for (a, b) in [before, after] {
+                let d = outside(g[j], a, b);
+                assert!((d - 0.25).abs() < 1e-12, "corner {j}: {d}");
+            }
+        }
+        // A degenerate polygon is returned without change.
+        assert_eq!(grown(&[(1.0, 1.0), (1.0, 1.0)], 0.5), vec![(1.0, 1.0)]);
+    }
 }

@@ -79,7 +79,8 @@ fn column<'b>(a: SparseColMatRef<'b, usize, f64>, j: usize) -> (&'b [usize], &'b
 /// per-column lists, for the symmetry check and the union pattern.
 fn split_triangles(a: SparseColMatRef<'_, usize, f64>) -> (Csc, Csc) {
     let n = a.ncols();
-    let mut lower = Csc::with_columns(n);
+    // Both triangles stored: about half the entries, plus the diagonal, are in the lower one.
+    let mut lower = Csc::with_capacity(n, a.val().len() / 2 + n);
     let mut upper_count = vec![0usize; n + 1];
     let mut buf: Vec<(usize, f64)> = Vec::new();
     for j in 0..n {
@@ -114,13 +115,11 @@ fn split_triangles(a: SparseColMatRef<'_, usize, f64>) -> (Csc, Csc) {
             }
         }
     }
-    let mut upper_t = Csc::with_columns(n);
+    let mut upper_t = Csc::with_capacity(n, total);
     for i in 0..n {
-        let mut col: Vec<(usize, f64)> = (upper_count[i]..upper_count[i + 1])
-            .map(|p| (rows[p], vals[p]))
-            .collect();
-        col.sort_by_key(|e| e.0);
-        upper_t.push_column_summing(&col);
+        buf.clear();
+        buf.extend((upper_count[i]..upper_count[i + 1]).map(|p| (rows[p], vals[p])));
+        upper_t.push_column_summing(&buf);
     }
     (lower, upper_t)
 }
@@ -133,13 +132,14 @@ struct Csc {
 }
 
 impl Csc {
-    fn with_columns(n: usize) -> Self {
+    /// An empty matrix of `n` columns with room for `entries` entries.
+    fn with_capacity(n: usize, entries: usize) -> Self {
         let mut col_ptr = Vec::with_capacity(n + 1);
         col_ptr.push(0);
         Self {
             col_ptr,
-            row_idx: Vec::new(),
-            val: Vec::new(),
+            row_idx: Vec::with_capacity(entries),
+            val: Vec::with_capacity(entries),
         }
     }
 
