@@ -165,10 +165,12 @@ fn main() {
     let mut sum_total = 0.0;
     let mut best_stages = [0.0; 6];
     let mut restarts = 0;
+    let mut block_solves = 0;
     let cpu_start = thread_cpu_seconds();
     for _ in 0..rounds {
         let mut stages = [0.0f64; 6];
         restarts = 0;
+        block_solves = 0;
         let clock = Instant::now();
         for x in &stroke_designs {
             let mut block = None;
@@ -189,6 +191,7 @@ fn main() {
                 stages[3] += modes.seconds.assembly;
                 stages[4] += modes.seconds.solve;
                 restarts += modes.iterations;
+                block_solves += modes.block_solves;
                 let c = Instant::now();
                 let shapes: Vec<Vec<f64>> = (0..3)
                     .map(|i| frame.local_shape(&modes.full_shape(fast.reduction(), i)))
@@ -212,7 +215,7 @@ fn main() {
     let evaluations = (stroke_designs.len() * angles) as f64;
     let ms = |s: f64| 1e3 * s / evaluations;
     println!(
-        "stroke evaluation ({} designs x {angles} crank angles, each angle started from the previous one, one thread): {:.2} ms per modal evaluation, mean of rounds ({:.2} ms CPU); best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} restarts per evaluation",
+        "stroke evaluation ({} designs x {angles} crank angles, each angle started from the previous one, one thread): {:.2} ms per modal evaluation, mean of rounds ({:.2} ms CPU); best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} Krylov bases and {:.2} block solves per evaluation",
         stroke_designs.len(),
         ms(sum_total / rounds as f64),
         ms(cpu_stroke),
@@ -223,7 +226,8 @@ fn main() {
         ms(best_stages[3]),
         ms(best_stages[4]),
         ms(best_stages[5]),
-        restarts as f64 / evaluations
+        restarts as f64 / evaluations,
+        block_solves as f64 / evaluations
     );
 
     if std::env::var("OPTIMIZE_BENCH_CYCLE").as_deref() != Ok("0") {

@@ -93,8 +93,10 @@ pub struct FastModes {
     pub shapes: Mat<f64>,
     /// Relative residuals.
     pub residuals: Vec<f64>,
-    /// Subspace iterations taken.
+    /// Restarts of the Krylov basis taken (the first basis counts as one).
     pub iterations: usize,
+    /// Block solves with the factor.
+    pub block_solves: usize,
     /// The converged subspace, a start block for a neighbouring design ([`FastModal::evaluate_from`]).
     pub block: Mat<f64>,
     /// Wall time of each stage of this evaluation.
@@ -228,7 +230,8 @@ fn edge_frame(edges: &[Vector3<f64>; 3]) -> Option<Matrix3<f64>> {
 }
 
 /// `Q_b A Q_bᵀ` for a column-major `size × size` matrix `a` whose DOFs come in triples, `Q_b`
-/// block diagonal with `q` on each triple.
+/// block diagonal with `q` on each triple. Zero blocks (the consistent mass's couplings of
+/// translations and rotations) stay zero and are skipped.
 fn rotate_triples(a: &[f64], size: usize, q: &Matrix3<f64>) -> Vec<f64> {
     let mut out = vec![0.0; size * size];
     let triples = size / 3;
@@ -240,6 +243,9 @@ fn rotate_triples(a: &[f64], size: usize, q: &Matrix3<f64>) -> Vec<f64> {
                 for (c, v) in row.iter_mut().enumerate() {
                     *v = a[(3 * bj + c) * size + 3 * bi + r];
                 }
+            }
+            if b.iter().flatten().all(|&v| v == 0.0) {
+                continue;
             }
             // t = Q B
             let mut t = [[0.0; 3]; 3];
@@ -477,6 +483,7 @@ impl FastModal {
             shapes: solution.eigenvectors,
             residuals: solution.residuals,
             iterations: solution.iterations,
+            block_solves: solution.block_solves,
             block: solution.block,
             seconds: FastStageSeconds {
                 solve: clock.elapsed().as_secs_f64(),

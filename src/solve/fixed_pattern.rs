@@ -54,7 +54,7 @@ pub const MAX_ITERATIONS: usize = 100;
 /// Blocks of the Krylov basis `[X, OP X, …]` between restarts: with a start block close to
 /// the wanted modes, three blocks need the fewest block solves per converged solve of the
 /// settings measured (2, 3, 4 and 6; see [`crate::modal::fast::EXTRA_VECTORS`]).
-pub const KRYLOV_BLOCKS: usize = 3;
+pub const KRYLOV_BLOCKS: usize = 4;
 
 /// Columns of one pass of the symmetric sparse product.
 const MUL_CHUNK: usize = 8;
@@ -65,11 +65,142 @@ const MUL_CHUNK: usize = 8;
 /// change neither the restart count nor the results on the shipped actuator.
 const GS_PASSES: usize = 1;
 
+/// Outcome of [`FixedPatternEigen::check`].
+enum Checked {
+    Converged(Box<FixedPatternSolution>),
+    /// The wanted pairs' residuals, the Ritz vectors and their M image.
+    Not(Vec<f64>, Mat<f64>, Mat<f64>),
+}
+
 /// The shared symbolic analysis of one lower-triangular pattern.
 pub struct FixedPatternEigen {
     n: usize,
     pattern: SymbolicSparseColMat<usize>,
+    /// The pattern's column pointers and row indices as `u32`, for the sparse products.
+    col_ptr32: Vec<u32>,
+    row_idx32: Vec<u32>,
     symbolic: SymbolicCholesky<usize>,
+}
+
+/// A symmetric matrix by its lower triangle: CSC with the diagonal first in each column.
+#[derive(Clone, Copy)]
+struct Lower<'a> {
+    col_ptr: &'a [u32],
+    row_idx: &'a [u32],
+    values: &'a [f64],
+}
+
+impl Lower<'_> {
+    /// `y = A x` (`x`, `y`: `n × c`), in one pass over the pattern per chunk of up to
+    /// [`MUL_CHUNK`] columns (each entry used for its two triangles; the chunk's values of
+    /// one row sit together).
+    fn mul(self, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
+        let mut start = 0;
+        while start < x.ncols() {
+            let width = (x.ncols() - start).min(MUL_CHUNK);
+            let xs = x.subcols(start, width);
+            let ys = y.as_mut().subcols_mut(start, width);
+            match width {
+                1 => self.mul_chunk::<1>(xs, ys),
+                2 => self.mul_chunk::<2>(xs, ys),
+                3 => self.mul_chunk::<3>(xs, ys),
+                4 => self.mul_chunk::<4>(xs, ys),
+                5 => self.mul_chunk::<5>(xs, ys),
+                6 => self.mul_chunk::<6>(xs, ys),
+                7 => self.mul_chunk::<7>(xs, ys),
+                _ => self.mul_chunk::<8>(xs, ys),
+            }
+            start += width;
+        }
+    }
+
+    /// [`Self::mul`] into a new matrix.
+    fn mul_new(self, x: MatRef<'_, f64>) -> Mat<f64> {
+        let mut y = Mat::<f64>::zeros(x.nrows(), x.ncols());
+        self.mul(x, y.as_mut());
+        y
+    }
+
+    /// [`Self::mul`] on exactly `C` columns.
+    fn mul_chunk<const C: usize>(self, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
+        let (cp, ri, a) = (self.col_ptr, self.row_idx, self.values);
+        let n = cp.len() - 1;
+        let mut xr = vec![[0.0; C]; n];
+        for (r, row) in xr.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v = x[(r, c)];
+            }
+        }
+        let mut yr = vec![[0.0; C]; n];
+        for j in 0..n {
+            let (begin, end) = (cp[j] as usize, cp[j + 1] as usize);
+            let xj = xr[j];
+            let d = a[begin];
+            let mut yj = [0.0; C];
+            for (t, &xc) in yj.iter_mut().zip(&xj) {
+                *t = d * xc;
+            }
+            for (&i, &v) in ri[begin + 1..end].iter().zip(&a[begin + 1..end]) {
+                let xi = xr[i as usize];
+                let yi = &mut yr[i as usize];
+                for c in 0..C {
+                    yi[c] += v * xj[c];
+                    yj[c] += v * xi[c];
+                }
+            }
+            for (t, &add) in yr[j].iter_mut().zip(&yj) {
+                *t += add;
+            }
+        }
+        for (r, row) in yr.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                y[(r, c)] = *v;
+            }
+        }
+    }
+}
+
+/// Buffers of one solve, kept per thread between solves (the optimiser runs many solves of
+/// one size on each thread): the basis and its images, the projections, the factor values,
+/// and the shifted matrix.
+struct Workspace {
+    v: Mat<f64>,
+    mv: Mat<f64>,
+    w: Mat<f64>,
+    mw: Mat<f64>,
+    tr: Mat<f64>,
+    mr: Mat<f64>,
+    factor: Vec<f64>,
+    shifted: Vec<f64>,
+}
+
+impl Default for Workspace {
+    fn default() -> Self {
+        Self {
+            v: Mat::new(),
+            mv: Mat::new(),
+            w: Mat::new(),
+            mw: Mat::new(),
+            tr: Mat::new(),
+            mr: Mat::new(),
+            factor: Vec::new(),
+            shifted: Vec::new(),
+        }
+    }
+}
+
+impl Workspace {
+    /// A buffer of at least `rows × cols` (its old values stay: every entry used is written
+    /// before it is read).
+    fn ensure(mat: &mut Mat<f64>, rows: usize, cols: usize) {
+        if mat.nrows() != rows || mat.ncols() < cols {
+            *mat = Mat::<f64>::zeros(rows, cols);
+        }
+    }
+}
+
+thread_local! {
+    static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::default());
 }
 
 /// Lowest eigenpairs of one pencil.
@@ -81,8 +212,10 @@ pub struct FixedPatternSolution {
     pub eigenvectors: Mat<f64>,
     /// Relative residual of each returned pair.
     pub residuals: Vec<f64>,
-    /// Subspace iterations taken.
+    /// Restarts of the Krylov basis taken (the first basis counts as one).
     pub iterations: usize,
+    /// Block solves with the factor (each of `q` vectors).
+    pub block_solves: usize,
     /// The whole converged block (`n × q`, mass-normalised Ritz vectors), a start block for
     /// the next solve of a neighbouring pencil.
     pub block: Mat<f64>,
@@ -110,6 +243,12 @@ impl FixedPatternEigen {
                 return Err(bad("row index out of range"));
             }
         }
+        let to32 = |v: &[usize]| -> Result<Vec<u32>, SolveError> {
+            v.iter()
+                .map(|&i| u32::try_from(i).map_err(|_| bad("more than 2³² entries")))
+                .collect()
+        };
+        let (col_ptr32, row_idx32) = (to32(&col_ptr)?, to32(&row_idx)?);
         let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
@@ -125,6 +264,8 @@ impl FixedPatternEigen {
         Ok(Self {
             n,
             pattern,
+            col_ptr32,
+            row_idx32,
             symbolic,
         })
     }
@@ -145,66 +286,12 @@ impl FixedPatternEigen {
         self.symbolic.len_val()
     }
 
-    /// `y = A x` for the symmetric matrix with lower-triangle values `a` (`x`, `y`: `n × c`),
-    /// in one pass over the pattern per chunk of up to [`MUL_CHUNK`] columns (each entry used
-    /// for its two triangles; the chunk's values of one row sit together).
-    fn sym_mul(&self, a: &[f64], x: MatRef<'_, f64>) -> Mat<f64> {
-        let mut y = Mat::<f64>::zeros(self.n, x.ncols());
-        let mut start = 0;
-        while start < x.ncols() {
-            let width = (x.ncols() - start).min(MUL_CHUNK);
-            let xs = x.subcols(start, width);
-            let ys = y.as_mut().subcols_mut(start, width);
-            match width {
-                1 => self.sym_mul_chunk::<1>(a, xs, ys),
-                2 => self.sym_mul_chunk::<2>(a, xs, ys),
-                3 => self.sym_mul_chunk::<3>(a, xs, ys),
-                4 => self.sym_mul_chunk::<4>(a, xs, ys),
-                5 => self.sym_mul_chunk::<5>(a, xs, ys),
-                6 => self.sym_mul_chunk::<6>(a, xs, ys),
-                7 => self.sym_mul_chunk::<7>(a, xs, ys),
-                _ => self.sym_mul_chunk::<8>(a, xs, ys),
-            }
-            start += width;
-        }
-        y
-    }
-
-    /// [`Self::sym_mul`] on exactly `C` columns.
-    fn sym_mul_chunk<const C: usize>(&self, a: &[f64], x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
-        let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
-        let n = self.n;
-        let mut xr = vec![[0.0; C]; n];
-        for (r, row) in xr.iter_mut().enumerate() {
-            for (c, v) in row.iter_mut().enumerate() {
-                *v = x[(r, c)];
-            }
-        }
-        let mut yr = vec![[0.0; C]; n];
-        for j in 0..n {
-            let (begin, end) = (cp[j], cp[j + 1]);
-            let xj = xr[j];
-            let d = a[begin];
-            let mut yj = [0.0; C];
-            for (t, &xc) in yj.iter_mut().zip(&xj) {
-                *t = d * xc;
-            }
-            for (&i, &v) in ri[begin + 1..end].iter().zip(&a[begin + 1..end]) {
-                let xi = xr[i];
-                let yi = &mut yr[i];
-                for c in 0..C {
-                    yi[c] += v * xj[c];
-                    yj[c] += v * xi[c];
-                }
-            }
-            for (t, &add) in yr[j].iter_mut().zip(&yj) {
-                *t += add;
-            }
-        }
-        for (r, row) in yr.iter().enumerate() {
-            for (c, v) in row.iter().enumerate() {
-                y[(r, c)] = *v;
-            }
+    /// `K` (or any matrix on the pattern) by its lower-triangle values.
+    fn lower<'a>(&'a self, values: &'a [f64]) -> Lower<'a> {
+        Lower {
+            col_ptr: &self.col_ptr32,
+            row_idx: &self.row_idx32,
+            values,
         }
     }
 
@@ -247,6 +334,101 @@ impl FixedPatternEigen {
                 }
             })
             .collect()
+    }
+
+    /// Rayleigh–Ritz on the shift-invert operator from the projections `tr = (M V)ᵀ W` and
+    /// `mr = Vᵀ M V`: `tr y = θ mr y`, the largest θ = 1/(λ − σ) being the lowest λ. Returns
+    /// the `q` largest θ, descending, and the coefficients `c = y / θ` (columns), so that the
+    /// purified Ritz vectors are `W c` (`OP V y / θ`: the images of OP carry no component in
+    /// the null space of M — drilling and rotational DOFs without inertia — which `V y` may;
+    /// its start block is arbitrary there and M-orthogonalisation does not see it; Ericsson
+    /// & Ruhe, Math. Comp. 35, 1980).
+    fn ritz(
+        tr: MatRef<'_, f64>,
+        mr: MatRef<'_, f64>,
+        q: usize,
+    ) -> Result<(Vec<f64>, Mat<f64>), SolveError> {
+        let filled = tr.nrows();
+        let sym = |a: MatRef<'_, f64>| {
+            DMatrix::from_fn(filled, filled, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+        };
+        let (tr_d, mr_d) = (sym(tr), sym(mr));
+        let Some(chol) = mr_d.cholesky() else {
+            return Err(SolveError::NotConverged(
+                "the Krylov basis lost M-orthogonality".into(),
+            ));
+        };
+        let l_inv = chol
+            .l()
+            .try_inverse()
+            .ok_or_else(|| SolveError::NotConverged("singular projected mass".into()))?;
+        let c = &l_inv * &tr_d * l_inv.transpose();
+        let c = (&c + c.transpose()) * 0.5;
+        let eig = c.symmetric_eigen();
+        let mut order: Vec<usize> = (0..filled).collect();
+        order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+        let vecs = l_inv.transpose() * &eig.eigenvectors;
+        let q = q.min(filled);
+        let theta: Vec<f64> = order[..q].iter().map(|&o| eig.eigenvalues[o]).collect();
+        let coef = Mat::<f64>::from_fn(filled, q, |i, j| vecs[(i, order[j])] / theta[j]);
+        Ok((theta, coef))
+    }
+
+    /// The Ritz vectors `x = W c` (and `M x = (M W) c`) of the basis images `w`, `mw`, with
+    /// the wanted pairs measured by explicit products with `K` (`k`): Rayleigh quotients and
+    /// relative residuals. Converged when every wanted residual is at most `tolerance`.
+    #[allow(clippy::too_many_arguments)]
+    fn check(
+        k: Lower<'_>,
+        w: MatRef<'_, f64>,
+        mw: MatRef<'_, f64>,
+        c: &Mat<f64>,
+        modes: usize,
+        tolerance: f64,
+        zero_scale: f64,
+    ) -> Checked {
+        let x = Self::product(w, c.as_ref());
+        let mx = Self::product(mw, c.as_ref());
+        let wanted = x.as_ref().subcols(0, modes);
+        let (kw, mwd) = (k.mul_new(wanted), mx.as_ref().subcols(0, modes));
+        let lambdas: Vec<f64> = (0..modes)
+            .map(|i| {
+                let dot = |a: MatRef<'_, f64>| {
+                    a.col(i)
+                        .iter()
+                        .zip(wanted.col(i).iter())
+                        .map(|(p, q)| p * q)
+                        .sum::<f64>()
+                };
+                dot(kw.as_ref()) / dot(mwd)
+            })
+            .collect();
+        let residuals = Self::residuals(&lambdas, kw.as_ref(), mwd, zero_scale);
+        if !residuals.iter().all(|&r| r <= tolerance) {
+            return Checked::Not(residuals, x, mx);
+        }
+        let mut eigenvectors = wanted.to_owned();
+        for i in 0..modes {
+            let norm = eigenvectors
+                .col(i)
+                .iter()
+                .zip(mwd.col(i).iter())
+                .map(|(p, q)| p * q)
+                .sum::<f64>()
+                .sqrt();
+            for e in eigenvectors.col_mut(i).iter_mut() {
+                *e /= norm;
+            }
+        }
+        super::normalize_sign(&mut eigenvectors);
+        Checked::Converged(Box::new(FixedPatternSolution {
+            eigenvalues: lambdas,
+            eigenvectors,
+            residuals,
+            iterations: 0,
+            block_solves: 0,
+            block: x,
+        }))
     }
 
     /// The `modes` lowest eigenpairs of `(K, M)` given by their lower-triangle values on the
@@ -318,16 +500,63 @@ impl FixedPatternEigen {
         let scale = if kf > 0.0 { kf / mf } else { 1.0 };
         let sigma = -super::DEFAULT_SHIFT_FRACTION * scale;
         let zero_scale = f64::EPSILON.sqrt() * scale;
-        let shifted: Vec<f64> = k.iter().zip(m).map(|(a, b)| a - sigma * b).collect();
-        let a = SparseColMatRef::new(self.pattern.as_ref(), &shifted);
-        let mut values = vec![0.0; self.symbolic.len_val()];
+        // The thread's buffers, or fresh ones if they are in use.
+        WORKSPACE.with(|cell| match cell.try_borrow_mut() {
+            Ok(mut ws) => self.iterate(
+                k, m, modes, start, tolerance, blocks, sigma, zero_scale, &mut ws,
+            ),
+            Err(_) => self.iterate(
+                k,
+                m,
+                modes,
+                start,
+                tolerance,
+                blocks,
+                sigma,
+                zero_scale,
+                &mut Workspace::default(),
+            ),
+        })
+    }
+
+    /// The factorization and the restarted block Krylov iteration of
+    /// [`Self::solve_with_blocks`], on checked input.
+    #[allow(clippy::too_many_arguments)]
+    fn iterate(
+        &self,
+        k: &[f64],
+        m: &[f64],
+        modes: usize,
+        start: MatRef<'_, f64>,
+        tolerance: f64,
+        blocks: usize,
+        sigma: f64,
+        zero_scale: f64,
+        ws: &mut Workspace,
+    ) -> Result<FixedPatternSolution, SolveError> {
+        let n = self.n;
+        let q = start.ncols();
+        let Workspace {
+            v,
+            mv,
+            w,
+            mw,
+            tr,
+            mr,
+            factor,
+            shifted,
+        } = ws;
+        shifted.clear();
+        shifted.extend(k.iter().zip(m).map(|(a, b)| a - sigma * b));
+        let a = SparseColMatRef::new(self.pattern.as_ref(), shifted);
+        factor.resize(self.symbolic.len_val(), 0.0);
         let req = self
             .symbolic
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
         let mut mem = MemBuffer::new(req);
         self.symbolic
             .factorize_numeric_llt(
-                &mut values,
+                factor,
                 a,
                 Side::Lower,
                 LltRegularization::default(),
@@ -336,31 +565,39 @@ impl FixedPatternEigen {
                 Default::default(),
             )
             .map_err(|_| SolveError::NotPositiveDefinite { shift: sigma })?;
-        let llt = LltRef::new(&self.symbolic, &values);
+        let llt = LltRef::new(&self.symbolic, factor);
         let mut solve_mem =
             MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(q, Par::Seq));
+        let lm = self.lower(m);
+        let lk = self.lower(k);
 
         // The M-orthonormal basis V = [X, OP X, …] (block s in columns s·q…(s+1)·q), its M
-        // image and the operator images W = OP V = (K − σM)⁻¹ M V.
+        // image, the operator images W = OP V = (K − σM)⁻¹ M V and their M image, and the
+        // projections (M V)ᵀ W and Vᵀ M V, grown block by block.
         let width = blocks * q;
-        let mut v = Mat::<f64>::zeros(n, width);
-        let mut mv = Mat::<f64>::zeros(n, width);
-        let mut w = Mat::<f64>::zeros(n, width);
-        let mut x = start.to_owned();
-        let mut mx = self.sym_mul(m, x.as_ref());
+        for buffer in [&mut *v, &mut *mv, &mut *w, &mut *mw] {
+            Workspace::ensure(buffer, n, width);
+        }
+        for buffer in [&mut *tr, &mut *mr] {
+            Workspace::ensure(buffer, width, width);
+        }
+        let mut next = start.to_owned();
+        let mut m_next = lm.mul_new(next.as_ref());
         let mut iterations = 0;
+        let mut block_solves = 0;
         let mut last_residuals = Vec::new();
         while iterations < MAX_ITERATIONS {
             iterations += 1;
             let mut filled = 0;
+            // The Ritz coefficients of the current basis, and the Ritz vectors to restart
+            // from once they are checked and found not converged.
+            let mut coef: Option<Mat<f64>> = None;
+            let mut restart_from: Option<(Mat<f64>, Mat<f64>)> = None;
             for s in 0..blocks {
-                let (mut next, mut m_next) = if s == 0 {
-                    (x.clone(), mx.clone())
-                } else {
-                    let y = w.as_ref().subcols((s - 1) * q, q).to_owned();
-                    let my = self.sym_mul(m, y.as_ref());
-                    (y, my)
-                };
+                if s > 0 {
+                    next.copy_from(w.as_ref().subcols(filled - q, q));
+                    m_next.copy_from(mw.as_ref().subcols(filled - q, q));
+                }
                 // M-orthogonalise against the basis (Vᵀ M Y = (M V)ᵀ Y), the M image
                 // with the same combinations, then Cholesky QR in the M-inner product.
                 if filled > 0 {
@@ -369,9 +606,9 @@ impl FixedPatternEigen {
                             v.as_ref().subcols(0, filled),
                             mv.as_ref().subcols(0, filled),
                         );
-                        let coef = Self::product(mvb.transpose(), next.as_ref());
-                        Self::subtract_product(next.as_mut(), vb, coef.as_ref());
-                        Self::subtract_product(m_next.as_mut(), mvb, coef.as_ref());
+                        let c = Self::product(mvb.transpose(), next.as_ref());
+                        Self::subtract_product(next.as_mut(), vb, c.as_ref());
+                        Self::subtract_product(m_next.as_mut(), mvb, c.as_ref());
                     }
                 }
                 let g = Self::product(next.transpose(), m_next.as_ref());
@@ -389,7 +626,7 @@ impl FixedPatternEigen {
                     .try_inverse()
                     .ok_or_else(|| SolveError::NotConverged("singular block".into()))?;
                 let r = Mat::<f64>::from_fn(q, q, |i, j| l_inv[(j, i)]);
-                for (dst, src) in [(&mut v, &next), (&mut mv, &m_next)] {
+                for (dst, src) in [(&mut *v, &next), (&mut *mv, &m_next)] {
                     matmul(
                         dst.as_mut().subcols_mut(filled, q),
                         Accum::Replace,
@@ -402,85 +639,125 @@ impl FixedPatternEigen {
                 let mut ws = w.as_mut().subcols_mut(filled, q);
                 ws.copy_from(mv.as_ref().subcols(filled, q));
                 llt.solve_in_place_with_conj(Conj::No, ws, Par::Seq, MemStack::new(&mut solve_mem));
-                filled += q;
+                block_solves += 1;
+                lm.mul(
+                    w.as_ref().subcols(filled, q),
+                    mw.as_mut().subcols_mut(filled, q),
+                );
+                // The new block's rows and columns of the projections.
+                let grown = filled + q;
+                for (proj, left, right) in [(&mut *tr, &*mv, &*w), (&mut *mr, &*v, &*mv)] {
+                    matmul(
+                        proj.as_mut().submatrix_mut(0, filled, grown, q),
+                        Accum::Replace,
+                        left.as_ref().subcols(0, grown).transpose(),
+                        right.as_ref().subcols(filled, q),
+                        1.0,
+                        Par::Seq,
+                    );
+                    matmul(
+                        proj.as_mut().submatrix_mut(filled, 0, q, filled),
+                        Accum::Replace,
+                        left.as_ref().subcols(filled, q).transpose(),
+                        right.as_ref().subcols(0, filled),
+                        1.0,
+                        Par::Seq,
+                    );
+                }
+                filled = grown;
+                let last = s + 1 == blocks;
+                if s == 0 && !last {
+                    // One block is a plain subspace-iteration step: not checked.
+                    coef = None;
+                    restart_from = None;
+                    continue;
+                }
+                let (theta, c) = Self::ritz(
+                    tr.as_ref().submatrix(0, 0, filled, filled),
+                    mr.as_ref().submatrix(0, 0, filled, filled),
+                    q,
+                )?;
+                // The wanted pairs' residuals as the operator relation gives them, without
+                // a product with K: for φ = W c (c = y/θ), K φ = M V c + σ M W c. Only a
+                // trigger: the pairs are then measured with explicit products.
+                let estimated = {
+                    let cw = c.as_ref().subcols(0, modes);
+                    let mphi = Self::product(mw.as_ref().subcols(0, filled), cw);
+                    let mut kphi = Self::product(mv.as_ref().subcols(0, filled), cw);
+                    for j in 0..modes {
+                        for (kv, &mval) in kphi.col_mut(j).iter_mut().zip(mphi.col(j).iter()) {
+                            *kv += sigma * mval;
+                        }
+                    }
+                    let ritz_values: Vec<f64> =
+                        theta[..modes].iter().map(|&t| sigma + 1.0 / t).collect();
+                    Self::residuals(&ritz_values, kphi.as_ref(), mphi.as_ref(), zero_scale)
+                };
+                if last || estimated.iter().all(|&r| r <= tolerance) {
+                    match Self::check(
+                        lk,
+                        w.as_ref().subcols(0, filled),
+                        mw.as_ref().subcols(0, filled),
+                        &c,
+                        modes,
+                        tolerance,
+                        zero_scale,
+                    ) {
+                        Checked::Converged(mut solution) => {
+                            solution.iterations = iterations;
+                            solution.block_solves = block_solves;
+                            return Ok(*solution);
+                        }
+                        Checked::Not(residuals, x, mx) => {
+                            last_residuals = residuals;
+                            restart_from = Some((x, mx));
+                        }
+                    }
+                } else {
+                    restart_from = None;
+                }
+                coef = Some(c);
             }
-            // Rayleigh–Ritz on the shift-invert operator: (M V)ᵀ W y = θ Vᵀ M V y, the largest
-            // θ = 1/(λ − σ) are the lowest λ.
-            let (vb, mvb, wb) = (
-                v.as_ref().subcols(0, filled),
-                mv.as_ref().subcols(0, filled),
-                w.as_ref().subcols(0, filled),
-            );
-            let tr = Self::product(mvb.transpose(), wb);
-            let mr = Self::product(vb.transpose(), mvb);
-            let sym = |a: &Mat<f64>| {
-                DMatrix::from_fn(filled, filled, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
-            };
-            let (tr_d, mr_d) = (sym(&tr), sym(&mr));
-            let Some(chol) = mr_d.cholesky() else {
-                return Err(SolveError::NotConverged(
-                    "the Krylov basis lost M-orthogonality".into(),
-                ));
-            };
-            let l_inv = chol
-                .l()
-                .try_inverse()
-                .ok_or_else(|| SolveError::NotConverged("singular projected mass".into()))?;
-            let c = &l_inv * &tr_d * l_inv.transpose();
-            let c = (&c + c.transpose()) * 0.5;
-            let eig = c.symmetric_eigen();
-            let mut order: Vec<usize> = (0..filled).collect();
-            order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-            let vecs = l_inv.transpose() * &eig.eigenvectors;
-            // Purified Ritz vectors OP (V y) / θ = W y / θ: the images of OP carry no
-            // component in the null space of M (drilling and rotational DOFs without inertia),
-            // which V y may (its start block is arbitrary there, and M-orthogonalisation does not
-            // see it); Ericsson & Ruhe, Math. Comp. 35 (1980).
-            let qm = Mat::<f64>::from_fn(filled, q, |i, j| {
-                vecs[(i, order[j])] / eig.eigenvalues[order[j]]
-            });
-            x = Self::product(wb, qm.as_ref());
-            mx = self.sym_mul(m, x.as_ref());
-            // The wanted pairs with explicit products: Rayleigh quotients and residuals.
-            let wanted = x.as_ref().subcols(0, modes);
-            let (kw, mw) = (self.sym_mul(k, wanted), mx.as_ref().subcols(0, modes));
-            let lambdas: Vec<f64> = (0..modes)
-                .map(|i| {
-                    let dot = |a: MatRef<'_, f64>| {
-                        a.col(i)
-                            .iter()
-                            .zip(wanted.col(i).iter())
-                            .map(|(p, q)| p * q)
-                            .sum::<f64>()
-                    };
-                    dot(kw.as_ref()) / dot(mw)
-                })
-                .collect();
-            let residuals = Self::residuals(&lambdas, kw.as_ref(), mw, zero_scale);
-            if residuals.iter().all(|&r| r <= tolerance) {
-                let mut eigenvectors = wanted.to_owned();
-                for i in 0..modes {
-                    let norm = eigenvectors
-                        .col(i)
-                        .iter()
-                        .zip(mw.col(i).iter())
-                        .map(|(p, q)| p * q)
-                        .sum::<f64>()
-                        .sqrt();
-                    for e in eigenvectors.col_mut(i).iter_mut() {
-                        *e /= norm;
+            // After the last block, or when the Krylov space was exhausted before it: restart
+            // from the Ritz vectors of what was filled (checked once).
+            if restart_from.is_none() {
+                if coef.is_none() && filled > 0 {
+                    let (_, c) = Self::ritz(
+                        tr.as_ref().submatrix(0, 0, filled, filled),
+                        mr.as_ref().submatrix(0, 0, filled, filled),
+                        q,
+                    )?;
+                    coef = Some(c);
+                }
+                if let Some(c) = &coef {
+                    match Self::check(
+                        lk,
+                        w.as_ref().subcols(0, filled),
+                        mw.as_ref().subcols(0, filled),
+                        c,
+                        modes,
+                        tolerance,
+                        zero_scale,
+                    ) {
+                        Checked::Converged(mut solution) => {
+                            solution.iterations = iterations;
+                            solution.block_solves = block_solves;
+                            return Ok(*solution);
+                        }
+                        Checked::Not(residuals, x, mx) => {
+                            last_residuals = residuals;
+                            restart_from = Some((x, mx));
+                        }
                     }
                 }
-                super::normalize_sign(&mut eigenvectors);
-                return Ok(FixedPatternSolution {
-                    eigenvalues: lambdas,
-                    eigenvectors,
-                    residuals,
-                    iterations,
-                    block: x,
-                });
             }
-            last_residuals = residuals;
+            let Some((x, mx)) = restart_from else {
+                return Err(SolveError::NotConverged(
+                    "the Krylov basis is empty after the start block".into(),
+                ));
+            };
+            next = x;
+            m_next = mx;
         }
         Err(SolveError::NotConverged(format!(
             "block Krylov iteration: residuals {last_residuals:?} after {iterations} restarts"
