@@ -60,8 +60,10 @@ pub const FAST_TOLERANCE: f64 = 1e-5;
 /// Vectors per Krylov block beyond the wanted modes: the block spans the wanted modes and
 /// their nearest neighbours of the reference design. Measured on the stroke evaluation of the
 /// shipped actuator (3 modes, 8 crank angles, tolerance 1e-5), vectors solved per evaluation:
-/// 1 extra × 3 blocks 35, 2 × 3 41, 2 × 2 41, 3 × 2 47, 3 × 3 49, 5 × 2 57; 2 × 3 is taken
-/// (one extra vector alone makes a start block deficient in a wanted mode too likely).
+/// 1 extra × 3 blocks 35, 2 × 3 41, 2 × 2 41, 3 × 2 47, 3 × 3 49, 5 × 2 57 with the pairs
+/// checked only before a restart; checked after every block (up to 4 blocks per restart):
+/// 1 extra 32, 2 extra 36, 3 extra 42. 2 is taken (one extra vector alone makes a start
+/// block deficient in a wanted mode too likely).
 pub const EXTRA_VECTORS: usize = 2;
 
 /// Why a fast evaluation did not give modes.

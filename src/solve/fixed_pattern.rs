@@ -20,7 +20,13 @@
 //! drilling and rotational DOFs without inertia — which `V y` may; Ericsson & Ruhe, *Math.
 //! Comp.* 35, 1980). A plain subspace iteration converges like `(λ_p/λ_{q+1})^k`, slowly when
 //! the wing's membrane modes cluster just above the wanted ones; the Krylov blocks give the
-//! polynomial acceleration of Lanczos instead. The wanted pairs are then measured with
+//! polynomial acceleration of Lanczos instead. The Rayleigh–Ritz step is taken after every
+//! block, not only before a restart: the operator relation `(K − σM) W = M V` gives each
+//! purified Ritz vector `φ = W c` its `K` image `M V c + σ M W c` without a product with `K`,
+//! hence an estimate of its residual from dense products with the stored `M V` and `M W`. The
+//! estimate is only a trigger (it holds to the factor's backward error times `‖K‖/λ`, the
+//! reason `K` images are not carried through the iteration): when every wanted pair's
+//! estimate meets the tolerance, or before a restart, the wanted pairs are measured with
 //! explicit products: their eigenvalues are the Rayleigh quotients `φᵀKφ / φᵀMφ`, and
 //! the iteration stops when each pair's relative residual
 //! `‖Kφ − λMφ‖ / max(‖Kφ‖, |λ|‖Mφ‖, λ₀‖Mφ‖)` (the shared definition,
@@ -51,9 +57,12 @@ use super::SolveError;
 /// Largest number of restarts before the solve reports non-convergence.
 pub const MAX_ITERATIONS: usize = 100;
 
-/// Blocks of the Krylov basis `[X, OP X, …]` between restarts: with a start block close to
-/// the wanted modes, three blocks need the fewest block solves per converged solve of the
-/// settings measured (2, 3, 4 and 6; see [`crate::modal::fast::EXTRA_VECTORS`]).
+/// Largest number of blocks of the Krylov basis `[X, OP X, …]` before a restart (the pairs
+/// are checked after every block). Measured on the stroke evaluation of the shipped actuator
+/// (3 modes, 5-vector blocks, tolerance 1e-5), block solves per evaluation: 3 blocks 7.42,
+/// 4 blocks 7.26, 6 blocks 7.38, 8 blocks 7.15 (checked only before a restart, 3 blocks:
+/// 8.22); 4 is taken, the smallest basis within 2 % of the fewest solves (the dense projected
+/// problem grows with the basis).
 pub const KRYLOV_BLOCKS: usize = 4;
 
 /// Columns of one pass of the symmetric sparse product.
@@ -448,9 +457,10 @@ impl FixedPatternEigen {
 
     /// [`Self::solve`] with `blocks` Krylov blocks per restart (at least 2).
     ///
-    /// Work per restart: `blocks` block solves with the factor, `blocks` products with `M` of
-    /// one block, one product with `K` of the wanted pairs (their Rayleigh quotients and
-    /// residuals), the Gram–Schmidt and the dense projected problem.
+    /// Work per block: one block solve with the factor, one product with `M` of the block's
+    /// image, the Gram–Schmidt, the new rows of the projections and the dense projected
+    /// problem; per check, one product with `K` of the wanted pairs (their Rayleigh quotients
+    /// and residuals).
     pub fn solve_with_blocks(
         &self,
         k: &[f64],
@@ -666,12 +676,6 @@ impl FixedPatternEigen {
                 }
                 filled = grown;
                 let last = s + 1 == blocks;
-                if s == 0 && !last {
-                    // One block is a plain subspace-iteration step: not checked.
-                    coef = None;
-                    restart_from = None;
-                    continue;
-                }
                 let (theta, c) = Self::ritz(
                     tr.as_ref().submatrix(0, 0, filled, filled),
                     mr.as_ref().submatrix(0, 0, filled, filled),
@@ -721,14 +725,6 @@ impl FixedPatternEigen {
             // After the last block, or when the Krylov space was exhausted before it: restart
             // from the Ritz vectors of what was filled (checked once).
             if restart_from.is_none() {
-                if coef.is_none() && filled > 0 {
-                    let (_, c) = Self::ritz(
-                        tr.as_ref().submatrix(0, 0, filled, filled),
-                        mr.as_ref().submatrix(0, 0, filled, filled),
-                        q,
-                    )?;
-                    coef = Some(c);
-                }
                 if let Some(c) = &coef {
                     match Self::check(
                         lk,
