@@ -147,7 +147,7 @@ fn refine(
         pencil.solve_in_place(factor, dq.as_mut(), ws);
         let trial: Vec<f64> = q.iter().enumerate().map(|(i, v)| v + dq[(i, 0)]).collect();
         let (r_trial, omega_trial) = residual_and_backward_error(k, f, &trial);
-        if !(omega_trial < omega) {
+        if omega_trial.is_nan() || omega_trial >= omega {
             return;
         }
         q.copy_from_slice(&trial);
