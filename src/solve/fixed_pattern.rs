@@ -591,6 +591,34 @@ impl FixedPatternEigen {
         for buffer in [&mut *tr, &mut *mr] {
             Workspace::ensure(buffer, width, width);
         }
+        // The explicit check of the Ritz pairs `W c` of the first `filled` basis columns, and
+        // its outcome: the solution (with the counts so far), or the Ritz vectors to restart
+        // from (the residuals kept for the error message).
+        let check = |w: MatRef<'_, f64>, mw: MatRef<'_, f64>, filled: usize, c: &Mat<f64>| {
+            Self::check(
+                lk,
+                w.subcols(0, filled),
+                mw.subcols(0, filled),
+                c,
+                modes,
+                tolerance,
+                zero_scale,
+            )
+        };
+        let finish = |checked: Checked,
+                      iterations: usize,
+                      block_solves: usize,
+                      last_residuals: &mut Vec<f64>| match checked {
+            Checked::Converged(mut solution) => {
+                solution.iterations = iterations;
+                solution.block_solves = block_solves;
+                Ok(*solution)
+            }
+            Checked::Not(residuals, x, mx) => {
+                *last_residuals = residuals;
+                Err((x, mx))
+            }
+        };
         let mut next = start.to_owned();
         let mut m_next = lm.mul_new(next.as_ref());
         let mut iterations = 0;
@@ -698,24 +726,10 @@ impl FixedPatternEigen {
                     Self::residuals(&ritz_values, kphi.as_ref(), mphi.as_ref(), zero_scale)
                 };
                 if last || estimated.iter().all(|&r| r <= tolerance) {
-                    match Self::check(
-                        lk,
-                        w.as_ref().subcols(0, filled),
-                        mw.as_ref().subcols(0, filled),
-                        &c,
-                        modes,
-                        tolerance,
-                        zero_scale,
-                    ) {
-                        Checked::Converged(mut solution) => {
-                            solution.iterations = iterations;
-                            solution.block_solves = block_solves;
-                            return Ok(*solution);
-                        }
-                        Checked::Not(residuals, x, mx) => {
-                            last_residuals = residuals;
-                            restart_from = Some((x, mx));
-                        }
+                    let checked = check(w.as_ref(), mw.as_ref(), filled, &c);
+                    match finish(checked, iterations, block_solves, &mut last_residuals) {
+                        Ok(solution) => return Ok(solution),
+                        Err(restart) => restart_from = Some(restart),
                     }
                 } else {
                     restart_from = None;
@@ -726,24 +740,10 @@ impl FixedPatternEigen {
             // from the Ritz vectors of what was filled (checked once).
             if restart_from.is_none() {
                 if let Some(c) = &coef {
-                    match Self::check(
-                        lk,
-                        w.as_ref().subcols(0, filled),
-                        mw.as_ref().subcols(0, filled),
-                        c,
-                        modes,
-                        tolerance,
-                        zero_scale,
-                    ) {
-                        Checked::Converged(mut solution) => {
-                            solution.iterations = iterations;
-                            solution.block_solves = block_solves;
-                            return Ok(*solution);
-                        }
-                        Checked::Not(residuals, x, mx) => {
-                            last_residuals = residuals;
-                            restart_from = Some((x, mx));
-                        }
+                    let checked = check(w.as_ref(), mw.as_ref(), filled, c);
+                    match finish(checked, iterations, block_solves, &mut last_residuals) {
+                        Ok(solution) => return Ok(solution),
+                        Err(restart) => restart_from = Some(restart),
                     }
                 }
             }
