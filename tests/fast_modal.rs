@@ -179,13 +179,7 @@ fn stroke_tracking_agrees_with_sweep() {
     let modes = plan.modes;
     let evaluator = StructuralEvaluator::new(&r, "req.json", plan).expect("evaluator");
     let baseline = Design::load("cases/baseline.json".as_ref()).unwrap();
-    let a = baseline.actuator.as_ref().unwrap();
-    let x = [
-        a.crank / a.ground,
-        a.coupler / a.ground,
-        a.rocker / a.ground,
-        a.compliant_segment.as_ref().unwrap().length,
-    ];
+    let x = decision_vector(&baseline);
     let tracked = evaluator.tracked_modes(x).expect("tracked");
     let design = r.design_for(x, "baseline-x");
     let options = AnalysisOptions {
@@ -245,13 +239,7 @@ fn tracked_mode_1_is_the_flapping_mode_where_modes_1_and_2_swap() {
     let modes = plan.modes;
     let evaluator = StructuralEvaluator::new(&r, file, plan).expect("evaluator");
     let design = Design::load("tests/fixtures/actuator-mode-crossing.json".as_ref()).unwrap();
-    let a = design.actuator.as_ref().unwrap();
-    let x = [
-        a.crank / a.ground,
-        a.coupler / a.ground,
-        a.rocker / a.ground,
-        a.compliant_segment.as_ref().unwrap().length,
-    ];
+    let x = decision_vector(&design);
     // The requirements' template is the fixture design's: same model at its crank angle.
     let from_requirements = r.design_for(x, "crossing");
     for (f, g) in analyze_frequencies(&design)
@@ -342,4 +330,19 @@ fn triangle_shells_agree_with_analyze() {
             assert!(((g - w) / w).abs() <= 1e-9, "fast {g} Hz, analyze {w} Hz");
         }
     }
+}
+
+/// The optimiser's decision vector of an actuator design: crank, coupler and rocker over the
+/// ground link, and the compliant segment's length (m).
+fn decision_vector(design: &Design) -> [f64; 4] {
+    let a = design.actuator.as_ref().expect("an actuator design");
+    [
+        a.crank / a.ground,
+        a.coupler / a.ground,
+        a.rocker / a.ground,
+        a.compliant_segment
+            .as_ref()
+            .expect("a compliant segment")
+            .length,
+    ]
 }

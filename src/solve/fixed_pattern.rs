@@ -510,22 +510,12 @@ impl FixedPatternEigen {
         let scale = if kf > 0.0 { kf / mf } else { 1.0 };
         let sigma = -super::DEFAULT_SHIFT_FRACTION * scale;
         let zero_scale = f64::EPSILON.sqrt() * scale;
-        // The thread's buffers, or fresh ones if they are in use.
-        WORKSPACE.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut ws) => self.iterate(
-                k, m, modes, start, tolerance, blocks, sigma, zero_scale, &mut ws,
-            ),
-            Err(_) => self.iterate(
-                k,
-                m,
-                modes,
-                start,
-                tolerance,
-                blocks,
-                sigma,
-                zero_scale,
-                &mut Workspace::default(),
-            ),
+        // The thread's buffers, or fresh (empty, unallocated) ones if they are in use.
+        WORKSPACE.with(|cell| {
+            let mut shared = cell.try_borrow_mut().ok();
+            let mut fresh = Workspace::default();
+            let ws = shared.as_deref_mut().unwrap_or(&mut fresh);
+            self.iterate(k, m, modes, start, tolerance, blocks, sigma, zero_scale, ws)
         })
     }
 

@@ -86,7 +86,7 @@ pub fn solve_static(
         refine(&pencil, &factor, f, &mut q, &mut ws);
         let finite = q.iter().all(|v| v.is_finite());
         let first = rhs.as_ref().subcols(1, mx0.ncols()).to_owned();
-        let probe = ritz_vectors_from(&pencil, &factor, m, first, steps - 1, &mut ws);
+        let probe = ritz_vectors_from(&pencil, &factor, m, first, steps.saturating_sub(1), &mut ws);
         if finite && !probe.iter().any(|v| is_free(v)) {
             return Ok(StaticSolution::Solved {
                 q,
