@@ -1171,3 +1171,33 @@ fn frequency_error_converges_under_refinement() {
         assert!(r.iter().all(|&x| x > 1.9), "rates {r:?}");
     }
 }
+
+/// The global matrices are `Tᵀ A T` with `T` the element's transformation: the blockwise
+/// congruence the element forms agrees with the dense 12 × 12 products (an independent
+/// computation of the same expression) to round-off, on skewed geometries.
+#[test]
+fn global_matrices_are_the_transformed_local_ones() {
+    let mat = steel();
+    for s in sample_sections() {
+        for (x1, x2, v) in sample_geometry() {
+            let e = BeamElement {
+                x1,
+                x2,
+                orientation: v,
+                section: &s,
+                material: &mat,
+            };
+            let t = e.transformation().unwrap();
+            for (global, local) in [
+                (e.stiffness().unwrap(), e.local_stiffness().unwrap()),
+                (
+                    e.consistent_mass().unwrap(),
+                    e.local_consistent_mass().unwrap(),
+                ),
+            ] {
+                let dense = t.transpose() * local * t;
+                assert!(max_abs(&(global - dense)) <= 1e-14 * max_abs(&dense));
+            }
+        }
+    }
+}

@@ -111,7 +111,7 @@ fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
         // Every design shares the template's wing: each of its shell elements is the
         // reference's turned with the rocker, so the rotation shortcut is what was checked.
         assert_eq!(
-            got.rotated_shells,
+            got.reused_shells,
             analysis.mesh.shells.len(),
             "{}: shells rotated from the reference",
             d.name
@@ -138,7 +138,7 @@ fn shells_of_another_section_are_computed_not_rotated() {
         .thickness *= 1.2;
     other.actuator.as_mut().unwrap().crank_angle_deg = 120.0;
     let got = fast.evaluate(&expanded(&other), "test").expect("fast");
-    assert_eq!(got.rotated_shells, 0);
+    assert_eq!(got.reused_shells, 0);
     for (f, e) in got.frequencies_hz.iter().zip(analyze_frequencies(&other)) {
         assert!(((f - e) / e).abs() <= 1e-9, "fast {f} Hz, analyze {e} Hz");
     }
@@ -345,4 +345,55 @@ fn decision_vector(design: &Design) -> [f64; 4] {
             .expect("a compliant segment")
             .length,
     ]
+}
+
+/// The simply supported plate (`cases/ss-plate.json`: u_x, u_y and r_z fixed everywhere, u_z on
+/// the edges) with its corners turned by `angle_deg` about the global `axis` through the
+/// origin.
+fn turned_plate(axis: [f64; 3], angle_deg: f64) -> Design {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string("cases/ss-plate.json").expect("case"))
+            .expect("json");
+    v["shells"][0]["elements"] = serde_json::json!([8, 8]);
+    let axis = nalgebra::Unit::new_normalize(nalgebra::Vector3::from(axis));
+    let q = nalgebra::Rotation3::from_axis_angle(&axis, angle_deg.to_radians());
+    for p in v["points"].as_array_mut().expect("points") {
+        let x: Vec<f64> = serde_json::from_value(p.clone()).expect("point");
+        let y = q * nalgebra::Vector3::new(x[0], x[1], x[2]);
+        *p = serde_json::json!([y.x, y.y, y.z]);
+    }
+    let design: Design = serde_json::from_value(v).expect("design");
+    design.validate("plate.json").expect("valid");
+    design
+}
+
+/// The wing-as-rigid-part shortcut is taken exactly when it is exact. The plate turned in its
+/// own plane (about z) keeps its supports' meaning — u_x, u_y and r_z fixed are a set a
+/// rotation about z maps onto itself — so its shells are the reference's, solved in the
+/// plate's frame. Turned about x, the global u_z support no longer acts along the plate's
+/// normal: the reduction does not commute with the rotation, and every shell is formed
+/// afresh. Both against `analyze` of the same turned design (frequencies to 1e-9, as above);
+/// the in-plane turn also leaves the frequencies of the untouched plate (to 1e-9).
+#[test]
+fn a_rigid_part_is_reused_only_where_the_constraints_turn_with_it() {
+    let reference = turned_plate([0.0, 0.0, 1.0], 0.0);
+    let fast = FastModal::new(&reference, "plate.json", MODES).expect("fast set-up");
+    let untouched = analyze_frequencies(&reference);
+    for (axis, angle, reused) in [([0.0, 0.0, 1.0], 35.0, 64), ([1.0, 0.0, 0.0], 30.0, 0)] {
+        let design = turned_plate(axis, angle);
+        let got = fast.evaluate(&design, "plate.json").expect("fast modes");
+        assert_eq!(got.reused_shells, reused, "turned {angle}° about {axis:?}");
+        let want = analyze_frequencies(&design);
+        for (g, w) in got.frequencies_hz.iter().zip(&want) {
+            assert!(((g - w) / w).abs() <= 1e-9, "fast {g} Hz, analyze {w} Hz");
+        }
+        if reused > 0 {
+            for (g, w) in got.frequencies_hz.iter().zip(&untouched) {
+                assert!(
+                    ((g - w) / w).abs() <= 1e-9,
+                    "turned {g} Hz, untouched {w} Hz"
+                );
+            }
+        }
+    }
 }

@@ -294,15 +294,33 @@ impl BeamElement<'_> {
 
     /// Stiffness in global coordinates, `Tᵀ K_local T`.
     pub fn stiffness(&self) -> Result<Mat12, ElementError> {
-        let t = self.transformation()?;
-        Ok(t.transpose() * self.local_stiffness()? * t)
+        let r = beam_local_frame(&self.x1, &self.x2, &self.orientation)?;
+        Ok(to_global(&self.local_stiffness()?, &r))
     }
 
     /// Consistent mass in global coordinates, `Tᵀ M_local T`.
     pub fn consistent_mass(&self) -> Result<Mat12, ElementError> {
-        let t = self.transformation()?;
-        Ok(t.transpose() * self.local_consistent_mass()? * t)
+        let r = beam_local_frame(&self.x1, &self.x2, &self.orientation)?;
+        Ok(to_global(&self.local_consistent_mass()?, &r))
     }
+}
+
+/// `Tᵀ A T` for `T` = [`BeamElement::transformation`], block diagonal with the frame `r` on
+/// each of the four triples: block by block, `(Tᵀ A T)_ij = rᵀ A_ij r` (the dense 12 × 12
+/// products would spend three quarters of their work on the zero blocks of `T`).
+fn to_global(a: &Mat12, r: &Matrix3<f64>) -> Mat12 {
+    let mut out = Mat12::zeros();
+    for j in 0..4 {
+        for i in 0..4 {
+            let block = a.fixed_view::<3, 3>(3 * i, 3 * j);
+            if block.iter().all(|&v| v == 0.0) {
+                continue;
+            }
+            out.fixed_view_mut::<3, 3>(3 * i, 3 * j)
+                .copy_from(&(r.transpose() * block * r));
+        }
+    }
+    out
 }
 
 /// Section forces at one end of a beam element, in the element frame (see [`beam_local_frame`]):

@@ -22,7 +22,8 @@
 
 pub mod gmsh;
 
-use std::collections::{BTreeMap, HashMap};
+use rustc_hash::FxHashMap;
+use std::collections::BTreeMap;
 
 use nalgebra::Vector3;
 
@@ -93,8 +94,9 @@ pub fn default_orientation(axis: &Vector3<f64>) -> Vector3<f64> {
 struct NodeTable {
     nodes: Vec<Vector3<f64>>,
     /// Node indices per grid cell; looked up only, never iterated, so output order stays
-    /// deterministic.
-    cells: HashMap<[i64; 3], Vec<usize>>,
+    /// deterministic (Fx hashing: each query looks up 27 cells, and SipHash's resistance to
+    /// chosen keys buys nothing for coordinates).
+    cells: FxHashMap<[i64; 3], Vec<usize>>,
     cell: f64,
     tolerance: f64,
 }
@@ -103,7 +105,7 @@ impl NodeTable {
     fn new(tolerance: f64) -> Self {
         Self {
             nodes: Vec::new(),
-            cells: HashMap::new(),
+            cells: FxHashMap::default(),
             cell: tolerance * 4.0,
             tolerance,
         }

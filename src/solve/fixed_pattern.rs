@@ -7,7 +7,10 @@
 //! `K` are allowed as on the other paths).
 //!
 //! What is reused across solves: the ordering and symbolic Cholesky factorization of the
-//! pattern (computed once, [`FixedPatternEigen::new`]). Per solve: one numeric supernodal
+//! pattern (computed once, [`FixedPatternEigen::new`]; a caller that numbers its DOFs in the
+//! pattern's own fill-reducing order, [`FixedPatternEigen::ordering`], builds it with
+//! [`FixedPatternEigen::new_ordered`] and no solve permutes the values or the right-hand
+//! sides). Per solve: one numeric supernodal
 //! `LLᵀ` of `K − σM`, then a **restarted block Krylov Rayleigh–Ritz** iteration on the
 //! shift-invert operator `OP = (K − σM)⁻¹ M` (block Lanczos with explicit restarts; Grimes,
 //! Lewis & Simon 1994; the subspace-iteration step of Bathe, *Finite Element Procedures*,
@@ -99,11 +102,36 @@ struct Lower<'a> {
     values: &'a [f64],
 }
 
+/// One product of [`Lower::mul`], compiled for the instruction set the CPU has (`pulp`'s
+/// runtime dispatch: the crate is built for the baseline x86-64, whose 2-wide SSE2 the
+/// product would otherwise be held to). Only the vector width changes, not the order of the
+/// operations, so every instruction set gives the same bits.
+struct Product<'a, 'b> {
+    a: Lower<'a>,
+    x: MatRef<'b, f64>,
+    y: MatMut<'b, f64>,
+}
+
+impl pulp::WithSimd for Product<'_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        self.a.mul_columns(self.x, self.y);
+    }
+}
+
 impl Lower<'_> {
     /// `y = A x` (`x`, `y`: `n × c`), in one pass over the pattern per chunk of up to
     /// [`MUL_CHUNK`] columns (each entry used for its two triangles; the chunk's values of
     /// one row sit together).
-    fn mul(self, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
+    fn mul(self, x: MatRef<'_, f64>, y: MatMut<'_, f64>) {
+        pulp::Arch::new().dispatch(Product { a: self, x, y });
+    }
+
+    /// The body of [`Self::mul`].
+    #[inline(always)]
+    fn mul_columns(self, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
         let mut start = 0;
         while start < x.ncols() {
             let width = (x.ncols() - start).min(MUL_CHUNK);
@@ -131,6 +159,7 @@ impl Lower<'_> {
     }
 
     /// [`Self::mul`] on exactly `C` columns.
+    #[inline(always)]
     fn mul_chunk<const C: usize>(self, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
         let (cp, ri, a) = (self.col_ptr, self.row_idx, self.values);
         let n = cp.len() - 1;
@@ -231,9 +260,37 @@ pub struct FixedPatternSolution {
 }
 
 impl FixedPatternEigen {
-    /// Ordering and symbolic factorization of the lower-triangular pattern `col_ptr`,
+    /// Ordering (AMD) and symbolic factorization of the lower-triangular pattern `col_ptr`,
     /// `row_idx` (`n` columns, rows sorted, the diagonal first in each column).
     pub fn new(n: usize, col_ptr: Vec<usize>, row_idx: Vec<usize>) -> Result<Self, SolveError> {
+        Self::with_ordering(n, col_ptr, row_idx, SymmetricOrdering::Amd)
+    }
+
+    /// [`Self::new`] for a pattern already in a fill-reducing order (that of [`Self::ordering`]
+    /// of the same pattern, say): the matrix is factored as it is numbered, so each solve
+    /// skips the permuted copy of the values and of every right-hand side.
+    pub fn new_ordered(
+        n: usize,
+        col_ptr: Vec<usize>,
+        row_idx: Vec<usize>,
+    ) -> Result<Self, SolveError> {
+        Self::with_ordering(n, col_ptr, row_idx, SymmetricOrdering::Identity)
+    }
+
+    /// The factorization's order: `order[new] = old` (the identity for [`Self::new_ordered`]).
+    pub fn ordering(&self) -> Vec<usize> {
+        match self.symbolic.perm() {
+            Some(perm) => perm.arrays().0.to_vec(),
+            None => (0..self.n).collect(),
+        }
+    }
+
+    fn with_ordering(
+        n: usize,
+        col_ptr: Vec<usize>,
+        row_idx: Vec<usize>,
+        ordering: SymmetricOrdering<'_, usize>,
+    ) -> Result<Self, SolveError> {
         if n == 0 {
             return Err(SolveError::Empty);
         }
@@ -263,13 +320,19 @@ impl FixedPatternEigen {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
         };
-        let symbolic = factorize_symbolic_cholesky(
-            pattern.as_ref(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            params,
-        )
-        .map_err(|e| SolveError::NotConverged(format!("symbolic factorization failed: {e:?}")))?;
+        let failed = |e| SolveError::NotConverged(format!("symbolic factorization failed: {e:?}"));
+        let symbolic = match ordering {
+            // faer analyses an unpermuted pattern as it is given, as the upper triangle (a
+            // permuted one is copied into the upper triangle first): hand it the transpose.
+            SymmetricOrdering::Identity => {
+                let upper = pattern.as_ref().transpose().to_col_major().map_err(|e| {
+                    SolveError::NotConverged(format!("pattern transpose failed: {e:?}"))
+                })?;
+                factorize_symbolic_cholesky(upper.as_ref(), Side::Upper, ordering, params)
+            }
+            _ => factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, ordering, params),
+        }
+        .map_err(failed)?;
         Ok(Self {
             n,
             pattern,
@@ -748,5 +811,78 @@ impl FixedPatternEigen {
         Err(SolveError::NotConverged(format!(
             "block Krylov iteration: residuals {last_residuals:?} after {iterations} restarts"
         )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lower-triangle pattern and values of a fixed–free chain of `n` unit springs and unit
+    /// masses whose DOF `i` (from the fixed end) is numbered `label[i]`.
+    fn chain(label: &[usize]) -> (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>) {
+        let n = label.len();
+        let mut columns: Vec<Vec<(usize, f64, f64)>> = vec![Vec::new(); n];
+        for i in 0..n {
+            // Spring i joins DOF i − 1 (the support for i = 0) to DOF i.
+            let diagonal = if i + 1 < n { 2.0 } else { 1.0 };
+            columns[label[i]].push((label[i], diagonal, 1.0));
+            if i + 1 < n {
+                let (a, b) = (label[i].max(label[i + 1]), label[i].min(label[i + 1]));
+                columns[b].push((a, -1.0, 0.0));
+            }
+        }
+        let (mut col_ptr, mut row_idx, mut k, mut m) =
+            (vec![0], Vec::new(), Vec::new(), Vec::new());
+        for c in &mut columns {
+            c.sort_by_key(|e| e.0);
+            for &(r, kv, mv) in c.iter() {
+                row_idx.push(r);
+                k.push(kv);
+                m.push(mv);
+            }
+            col_ptr.push(row_idx.len());
+        }
+        (col_ptr, row_idx, k, m)
+    }
+
+    /// A pattern renumbered in its own fill-reducing order and factored as numbered gives the
+    /// same factor size as the AMD-ordered one and the chain's closed-form eigenvalues
+    /// `λ_j = 4 sin²((2j − 1)π / (2(2n + 1)))` (fixed–free chain of unit springs and masses).
+    #[test]
+    fn a_pre_ordered_pattern_solves_as_the_amd_ordered_one() {
+        let n = 60;
+        // A scrambled numbering (multiplication by 7 modulo a prime above n, ranked).
+        let mut keys: Vec<(usize, usize)> = (0..n).map(|i| ((7 * i + 3) % 61, i)).collect();
+        keys.sort_unstable();
+        let mut label = vec![0; n];
+        for (rank, &(_, i)) in keys.iter().enumerate() {
+            label[i] = rank;
+        }
+        let (col_ptr, row_idx, _, _) = chain(&label);
+        let amd = FixedPatternEigen::new(n, col_ptr, row_idx).expect("pattern");
+        let order = amd.ordering();
+        let mut position = vec![0; n];
+        for (new, &old) in order.iter().enumerate() {
+            position[old] = new;
+        }
+        let relabelled: Vec<usize> = label.iter().map(|&l| position[l]).collect();
+        let (col_ptr, row_idx, k, m) = chain(&relabelled);
+        let ordered = FixedPatternEigen::new_ordered(n, col_ptr, row_idx).expect("pattern");
+        assert_eq!(ordered.factor_nonzeros(), amd.factor_nonzeros());
+        assert_eq!(ordered.ordering(), (0..n).collect::<Vec<_>>());
+        let start = Mat::<f64>::from_fn(n, 5, |i, j| ((i * (j + 2)) % 11) as f64 - 5.0);
+        let solution = ordered
+            .solve(&k, &m, 3, start.as_ref(), 1e-8)
+            .expect("converges");
+        for (j, &got) in solution.eigenvalues.iter().enumerate() {
+            let angle = (2 * j + 1) as f64 * std::f64::consts::PI / (2 * (2 * n + 1)) as f64;
+            let want = 4.0 * angle.sin().powi(2);
+            assert!(
+                ((got - want) / want).abs() <= 1e-9,
+                "λ{}: {got} vs {want}",
+                j + 1
+            );
+        }
     }
 }

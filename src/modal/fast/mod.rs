@@ -15,39 +15,47 @@
 //! link lengths and crank angles), a scatter plan taking each element matrix entry straight
 //! to its slot in the lower triangle of the reduced matrices (weights `T_ia T_jb`), the fixed
 //! sparsity pattern of those matrices (no entry dropped, so the pattern cannot change with
-//! the values), its ordering and symbolic Cholesky factorization
-//! ([`crate::solve::fixed_pattern`]), and the reference design's converged modes as the start
-//! block of every solve. A design whose topology or constraint equations differ from the
+//! the values), its fill-reducing (AMD) order — the reduced DOFs are renumbered in it, so the
+//! values are scattered where the factorization reads them and no solve copies them into a
+//! permuted matrix — and symbolic Cholesky factorization ([`crate::solve::fixed_pattern`]),
+//! and the reference design's converged modes as the start block of every solve. A design whose topology or constraint equations differ from the
 //! reference is refused ([`FastModalError::Topology`]); the caller analyses it in full.
 //!
-//! Per design: mesh generation, the element matrices — the links' and 3-node shells' computed
-//! afresh (the links' lengths and angles change with every design), the wing's 4-node shells rotated from the
-//! reference's when their nodes are a rigid motion of the reference's (within
-//! [`RIGID_MOTION_TOLERANCE`]: the wing only turns with the rocker) — the planned scatter, one
-//! numeric factorization and a few restarts of the block Krylov iteration from a start block
-//! near the wanted modes. Left out against `analyze`: report quantities (participation, strain
-//! energy shares, scaled shapes), backward errors on the assembled matrices and the Sturm
-//! check; the final front of an optimisation is re-analysed in full by `analyze`, which checks
-//! all of them. Rigid-body modes are not classified (the actuators of the search are held by their
-//! drive and have none); a mode with `λ ≤ 0` gets frequency 0.
+//! The wing's 4-node shells are a rigid part ([`rigid_part`]): when a design's wing is a rigid
+//! motion of the reference's (the wing only turns with the rocker), its reduced matrices are
+//! the reference's, written once, and the design is solved with the wing's DOFs in the wing's
+//! own frame — no wing element matrix is formed, rotated or scattered per design.
+//!
+//! Per design: mesh generation, the element matrices of everything but the wing (the links'
+//! lengths and angles change with every design; the elements touching the wing are turned into
+//! its frame), the planned scatter onto the wing's values, one numeric factorization and a few
+//! restarts of the block Krylov iteration from a start block near the wanted modes. A design
+//! whose wing is not a rigid motion of the reference's (another thickness, say) has every
+//! element formed and scattered. The shapes and the start blocks a caller sees are in the
+//! reduction's numbering and the global frame.
+//!
+//! Left out against `analyze`: report quantities (participation, strain energy shares, scaled
+//! shapes), backward errors on the assembled matrices and the Sturm check; the final front of
+//! an optimisation is re-analysed in full by `analyze`, which checks all of them. Rigid-body
+//! modes are not classified (the actuators of the search are held by their drive and have
+//! none); a mode with `λ ≤ 0` gets frequency 0.
 
 use std::f64::consts::PI;
 use std::time::Instant;
 
 use faer::Mat;
-use nalgebra::{Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::assembly::constraints::{self, ConstraintEquation, Reduction};
 use crate::assembly::{with_beam_element, with_shell_element, with_triangle_element};
 use crate::design::Design;
-use crate::element::shell::ShellElement;
 use crate::element::DOFS_PER_NODE;
 use crate::error::Error;
 use crate::mesh::Mesh;
 use crate::solve::fixed_pattern::FixedPatternEigen;
 use crate::solve::SolveError;
+use rigid_part::RigidPart;
 
 /// Relative residual every returned pair meets. The eigenvalues are Rayleigh quotients, whose
 /// error is of the order of the residual squared (Parlett, *The Symmetric Eigenvalue Problem*,
@@ -103,9 +111,9 @@ pub struct FastModes {
     pub block: Mat<f64>,
     /// Wall time of each stage of this evaluation.
     pub seconds: FastStageSeconds,
-    /// Shell elements whose matrices were rotated from the reference's (the others were
-    /// computed).
-    pub rotated_shells: usize,
+    /// Shell elements whose matrices were the reference's, the wing turned as a rigid part
+    /// (the others were computed).
+    pub reused_shells: usize,
 }
 
 /// Wall time of the stages of one fast evaluation, s.
@@ -134,12 +142,11 @@ struct Topology {
     equations: Vec<ConstraintEquation>,
 }
 
-/// The element matrices of one design, in the order of [`Topology::groups`].
+/// The element matrices of one design, in the order of [`Topology::groups`] (empty for the
+/// rigid part's shells when they are not formed).
 struct Contributions {
     k: Vec<Vec<f64>>,
     m: Vec<Vec<f64>>,
-    /// Shell elements rotated from the reference's instead of computed.
-    rotated_shells: usize,
 }
 
 /// The reusable structure of a family of designs.
@@ -151,121 +158,18 @@ pub struct FastModal {
     solver: FixedPatternEigen,
     /// The reference design's converged block: start of every solve.
     start: Mat<f64>,
-    /// The reference's shell elements, reused under a rigid rotation.
-    shells: Vec<ShellReference>,
+    /// Each reduced DOF's index in the solver's (fill-reducing) numbering.
+    position: Vec<usize>,
+    /// The reference's 4-node shells as a rigid part, if it has any.
+    rigid: Option<RigidPart>,
+    /// Groups other than the rigid part's shells with a node on the part: index and, per
+    /// triple of the group's DOFs, whether it is a part node's.
+    touching: Vec<(usize, Vec<bool>)>,
 }
 
-/// Relative tolerance of the rigid-motion test of [`ShellReference::rotation_to`]: edge vectors
-/// that differ from the rotated reference's by more than this fraction of the longest edge
-/// make the element be computed afresh. Coordinates carry round-off of about 1e-16 of the
-/// model size (0.3 m) against edges of about 1e-2 m, 1e-14 of an edge; a geometry difference
-/// at the tolerance changes the element matrices by about as much, far below the 1e-9
-/// frequency agreement with `analyze` the tests check.
-pub const RIGID_MOTION_TOLERANCE: f64 = 1e-11;
+pub use rigid_part::RIGID_MOTION_TOLERANCE;
 
-/// A shell element of the reference design: its geometry, section and matrices. An element
-/// of another design whose nodes are a rigid motion of these (the wing, which only turns with
-/// the rocker and moves with its tip) and whose thickness and material are the same has the
-/// matrices `Q_b K Q_bᵀ`, `Q_b M Q_bᵀ` with `Q_b` the rotation on each translation and
-/// rotation triple: a flat-shell element is frame-indifferent (its local axes and in-plane
-/// coordinates are built from the node positions, so a rotation of the nodes rotates only
-/// the local-to-global transformation; Cook et al., §6.3).
-struct ShellReference {
-    /// Edges x₁ − x₀, x₂ − x₀, x₃ − x₀, m.
-    edges: [Vector3<f64>; 3],
-    /// Rows: the element's edge frame (global → frame).
-    frame: Matrix3<f64>,
-    thickness: f64,
-    /// Young's modulus, Poisson's ratio and density.
-    material: [f64; 3],
-    /// Column-major 24 × 24 stiffness and consistent mass.
-    k: Vec<f64>,
-    m: Vec<f64>,
-}
-
-impl ShellReference {
-    fn new(el: &ShellElement, k: &[f64], m: &[f64]) -> Option<Self> {
-        let edges = [1, 2, 3].map(|i| el.x[i] - el.x[0]);
-        Some(Self {
-            edges,
-            frame: edge_frame(&edges)?,
-            thickness: el.thickness,
-            material: material_key(el),
-            k: k.to_vec(),
-            m: m.to_vec(),
-        })
-    }
-
-    /// The rotation `Q` taking this element onto `el` (`el.x_i − el.x_0 = Q (x_i − x_0)`), when
-    /// `el` is a rigid motion of it with the same thickness and material.
-    fn rotation_to(&self, el: &ShellElement) -> Option<Matrix3<f64>> {
-        if el.thickness != self.thickness || material_key(el) != self.material {
-            return None;
-        }
-        let edges = [1, 2, 3].map(|i| el.x[i] - el.x[0]);
-        let q = edge_frame(&edges)?.transpose() * self.frame;
-        let longest = self.edges.iter().map(|e| e.norm()).fold(0.0, f64::max);
-        let rigid = edges
-            .iter()
-            .zip(&self.edges)
-            .all(|(e, r)| (e - q * r).norm() <= RIGID_MOTION_TOLERANCE * longest);
-        rigid.then_some(q)
-    }
-}
-
-fn material_key(el: &ShellElement) -> [f64; 3] {
-    let m = el.material;
-    [m.youngs_modulus, m.poisson_ratio, m.density]
-}
-
-/// Orthonormal frame of three edge vectors (rows): e₁ along the first, e₃ normal to the first
-/// and the third, e₂ = e₃ × e₁. `None` for degenerate edges.
-fn edge_frame(edges: &[Vector3<f64>; 3]) -> Option<Matrix3<f64>> {
-    let e1 = edges[0].try_normalize(0.0)?;
-    let e3 = e1.cross(&edges[2]).try_normalize(0.0)?;
-    let e2 = e3.cross(&e1);
-    Some(Matrix3::from_rows(&[
-        e1.transpose(),
-        e2.transpose(),
-        e3.transpose(),
-    ]))
-}
-
-/// `Q_b A Q_bᵀ` for a column-major `size × size` matrix `a` whose DOFs come in triples, `Q_b`
-/// block diagonal with `q` on each triple. Zero blocks (the consistent mass's couplings of
-/// translations and rotations) stay zero and are skipped.
-fn rotate_triples(a: &[f64], size: usize, q: &Matrix3<f64>) -> Vec<f64> {
-    let mut out = vec![0.0; size * size];
-    let triples = size / 3;
-    for bj in 0..triples {
-        for bi in 0..triples {
-            // B = block (bi, bj); out block = Q B Qᵀ.
-            let mut b = [[0.0; 3]; 3];
-            for (r, row) in b.iter_mut().enumerate() {
-                for (c, v) in row.iter_mut().enumerate() {
-                    *v = a[(3 * bj + c) * size + 3 * bi + r];
-                }
-            }
-            if b.iter().flatten().all(|&v| v == 0.0) {
-                continue;
-            }
-            // t = Q B
-            let mut t = [[0.0; 3]; 3];
-            for (r, row) in t.iter_mut().enumerate() {
-                for (c, v) in row.iter_mut().enumerate() {
-                    *v = q[(r, 0)] * b[0][c] + q[(r, 1)] * b[1][c] + q[(r, 2)] * b[2][c];
-                }
-            }
-            for r in 0..3 {
-                for c in 0..3 {
-                    out[(3 * bj + c) * size + 3 * bi + r] =
-                        t[r][0] * q[(c, 0)] + t[r][1] * q[(c, 1)] + t[r][2] * q[(c, 2)];
-                }
-            }
-        }
-    }
-    out
-}
+pub mod rigid_part;
 
 impl FastModal {
     /// The structure of `reference` (a plain design: an actuator already expanded), with
@@ -294,71 +198,24 @@ impl FastModal {
                 t_rows[row].push((col, v));
             }
         }
-        // Pattern: every (a ≥ b) pair an element couples, plus the diagonal.
-        let mut columns: Vec<Vec<usize>> = (0..n).map(|j| vec![j]).collect();
-        let local_terms = |group: &[usize]| -> Vec<Vec<(usize, f64)>> {
-            group
-                .iter()
-                .flat_map(|&node| (0..DOFS_PER_NODE).map(move |c| node * DOFS_PER_NODE + c))
-                .map(|f| t_rows[f].clone())
-                .collect()
-        };
-        for group in &topology.groups {
-            let terms = local_terms(group);
-            for ti in &terms {
-                for tj in &terms {
-                    for &(a, _) in ti {
-                        for &(b, _) in tj {
-                            if a >= b {
-                                columns[b].push(a);
-                            }
-                        }
-                    }
-                }
+        // The reduced DOFs renumbered in the pattern's fill-reducing order, so that every
+        // factorization reads the values as they are scattered (no permuted copy per solve).
+        let (col_ptr, row_idx) = lower_pattern(n, &t_rows, &topology.groups);
+        let order = FixedPatternEigen::new(n, col_ptr, row_idx)
+            .map_err(solve_err)?
+            .ordering();
+        let mut position: Vec<usize> = (0..n).collect();
+        for (new, &old) in order.iter().enumerate() {
+            position[old] = new;
+        }
+        for terms in &mut t_rows {
+            for term in terms.iter_mut() {
+                term.0 = position[term.0];
             }
         }
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for c in &mut columns {
-            c.sort_unstable();
-            c.dedup();
-            row_idx.extend_from_slice(c);
-            col_ptr.push(row_idx.len());
-        }
-        let slot = |a: usize, b: usize| -> usize {
-            let range = col_ptr[b]..col_ptr[b + 1];
-            range.start
-                + row_idx[range]
-                    .binary_search(&a)
-                    .expect("pattern holds every coupled pair")
-        };
-        let plans: Vec<Plan> = topology
-            .groups
-            .iter()
-            .map(|group| {
-                let terms = local_terms(group);
-                let size = terms.len();
-                let mut plan = Plan::new();
-                for (lj, tj) in terms.iter().enumerate() {
-                    for (li, ti) in terms.iter().enumerate() {
-                        for &(a, wa) in ti {
-                            for &(b, wb) in tj {
-                                if a >= b {
-                                    plan.push((
-                                        (lj * size + li) as u32,
-                                        slot(a, b) as u32,
-                                        wa * wb,
-                                    ));
-                                }
-                            }
-                        }
-                    }
-                }
-                plan
-            })
-            .collect();
-        let solver = FixedPatternEigen::new(n, col_ptr, row_idx).map_err(solve_err)?;
+        let (col_ptr, row_idx) = lower_pattern(n, &t_rows, &topology.groups);
+        let plans = scatter_plans(&col_ptr, &row_idx, &t_rows, &topology.groups);
+        let solver = FixedPatternEigen::new_ordered(n, col_ptr, row_idx).map_err(solve_err)?;
         let q = (modes + EXTRA_VECTORS).min(n);
         if modes == 0 || q <= modes {
             return Err(Error::invalid(
@@ -369,20 +226,42 @@ impl FastModal {
         }
         let mut rng = ChaCha8Rng::seed_from_u64(0x5EED_FA57);
         let random = Mat::<f64>::from_fn(n, q, |_, _| rng.gen_range(-1.0..1.0));
-        let fresh = contributions(reference, &mesh, file, &[])?;
+        // The reference's 4-node shells, scattered once: the rigid part's values.
+        let fresh = contributions(reference, &mesh, file, false)?;
         let first_shell = mesh.beams.len();
-        let shells = (0..mesh.shells.len())
-            .map(|i| {
-                with_shell_element(reference, &mesh, i, file, |el| {
-                    Ok(ShellReference::new(
-                        el,
-                        &fresh.k[first_shell + i],
-                        &fresh.m[first_shell + i],
-                    ))
+        let part_groups = first_shell..first_shell + mesh.shells.len();
+        let nnz = solver.nnz();
+        let (mut part_k, mut part_m) = (vec![0.0; nnz], vec![0.0; nnz]);
+        for g in part_groups.clone() {
+            scatter(
+                &plans[g],
+                &fresh.k[g],
+                &fresh.m[g],
+                &mut part_k,
+                &mut part_m,
+            );
+        }
+        let mut masters = vec![0; n];
+        for (j, &f) in reduction.master_dofs.iter().enumerate() {
+            masters[position[j]] = f;
+        }
+        let rigid = RigidPart::new(reference, &mesh, t_rows, &masters, part_k, part_m);
+        let touching = match &rigid {
+            Some(part) => topology
+                .groups
+                .iter()
+                .enumerate()
+                .filter(|(g, _)| !part_groups.contains(g))
+                .filter_map(|(g, nodes)| {
+                    let turned: Vec<bool> = nodes
+                        .iter()
+                        .flat_map(|&node| [part.contains(node); 2])
+                        .collect();
+                    turned.contains(&true).then_some((g, turned))
                 })
-            })
-            .collect::<Result<Option<Vec<_>>, Error>>()?
-            .unwrap_or_default();
+                .collect(),
+            None => Vec::new(),
+        };
         let mut this = Self {
             modes,
             topology,
@@ -390,7 +269,9 @@ impl FastModal {
             plans,
             solver,
             start: random,
-            shells,
+            position,
+            rigid,
+            touching,
         };
         let first = this
             .evaluate_from(reference, file, None)
@@ -449,23 +330,56 @@ impl FastModal {
             return Err(FastModalError::Topology(what));
         }
         let clock = Instant::now();
-        let parts =
-            contributions(design, &mesh, file, &self.shells).map_err(FastModalError::Failed)?;
+        // The wing's rotation from the reference's, when it is a rigid motion of it.
+        let turn = self
+            .rigid
+            .as_ref()
+            .and_then(|part| part.rotation(design, &mesh).map(|q| (part, q)));
+        let mut parts =
+            contributions(design, &mesh, file, turn.is_some()).map_err(FastModalError::Failed)?;
+        if let Some((_, q)) = &turn {
+            for (g, turned) in &self.touching {
+                let size = DOFS_PER_NODE * turned.len() / 2;
+                rigid_part::to_part_frame(&mut parts.k[*g], size, turned, q);
+                rigid_part::to_part_frame(&mut parts.m[*g], size, turned, q);
+            }
+        }
         seconds.elements = clock.elapsed().as_secs_f64();
         let clock = Instant::now();
-        let nnz = self.solver.nnz();
-        let (mut k, mut m) = (vec![0.0; nnz], vec![0.0; nnz]);
+        let (mut k, mut m) = match &turn {
+            Some((part, _)) => (part.k.clone(), part.m.clone()),
+            None => (vec![0.0; self.solver.nnz()], vec![0.0; self.solver.nnz()]),
+        };
         for ((plan, ke), me) in self.plans.iter().zip(&parts.k).zip(&parts.m) {
-            for &(local, slot, w) in plan {
-                let (local, slot) = (local as usize, slot as usize);
-                k[slot] += w * ke[local];
-                m[slot] += w * me[local];
+            if !ke.is_empty() {
+                scatter(plan, ke, me, &mut k, &mut m);
             }
         }
         seconds.assembly = clock.elapsed().as_secs_f64();
         let clock = Instant::now();
-        let start = start.unwrap_or(&self.start);
-        let solution = self
+        // The solve runs in the solver's numbering and the wing's frame: the start block is
+        // taken into them, the modes and the block back.
+        let given = start.unwrap_or(&self.start);
+        if given.nrows() != self.position.len() {
+            return Err(FastModalError::Failed(Error::Solve {
+                file: file.to_string(),
+                source: SolveError::InvalidInput(format!(
+                    "a start block of {} rows for {} reduced DOFs",
+                    given.nrows(),
+                    self.position.len()
+                )),
+            }));
+        }
+        let mut start = Mat::<f64>::zeros(given.nrows(), given.ncols());
+        for (j, &p) in self.position.iter().enumerate() {
+            for c in 0..given.ncols() {
+                start[(p, c)] = given[(j, c)];
+            }
+        }
+        if let Some((part, q)) = &turn {
+            part.turn_reduced(q, start.as_mut(), false);
+        }
+        let mut solution = self
             .solver
             .solve(&k, &m, self.modes, start.as_ref(), FAST_TOLERANCE)
             .map_err(|source| {
@@ -474,6 +388,16 @@ impl FastModal {
                     source,
                 })
             })?;
+        if let Some((part, q)) = &turn {
+            part.turn_reduced(q, solution.eigenvectors.as_mut(), true);
+            part.turn_reduced(q, solution.block.as_mut(), true);
+        }
+        let back = |x: &Mat<f64>| {
+            Mat::<f64>::from_fn(x.nrows(), x.ncols(), |j, c| x[(self.position[j], c)])
+        };
+        let mut shapes = back(&solution.eigenvectors);
+        crate::solve::normalize_sign(&mut shapes);
+        let block = back(&solution.block);
         let frequencies_hz = solution
             .eigenvalues
             .iter()
@@ -482,16 +406,19 @@ impl FastModal {
         Ok(FastModes {
             eigenvalues: solution.eigenvalues,
             frequencies_hz,
-            shapes: solution.eigenvectors,
+            shapes,
             residuals: solution.residuals,
             iterations: solution.iterations,
             block_solves: solution.block_solves,
-            block: solution.block,
+            block,
             seconds: FastStageSeconds {
                 solve: clock.elapsed().as_secs_f64(),
                 ..seconds
             },
-            rotated_shells: parts.rotated_shells,
+            reused_shells: match &turn {
+                Some((part, _)) => part.shells(),
+                None => 0,
+            },
         })
     }
 }
@@ -526,17 +453,106 @@ fn topology(design: &Design, mesh: &Mesh, file: &str) -> Result<Topology, Error>
     })
 }
 
+/// The DOF rows of `T` (`(reduced DOF, coefficient)` terms) of a group's nodes, in the group's
+/// local DOF order.
+fn local_terms<'a>(t_rows: &'a [Vec<(usize, f64)>], group: &'a [usize]) -> Vec<&'a [(usize, f64)]> {
+    group
+        .iter()
+        .flat_map(|&node| (0..DOFS_PER_NODE).map(move |c| node * DOFS_PER_NODE + c))
+        .map(|f| t_rows[f].as_slice())
+        .collect()
+}
+
+/// The lower-triangular CSC pattern of the reduced matrices: every `(a ≥ b)` pair an element
+/// couples, plus the diagonal (no entry dropped, so the pattern cannot change with the values).
+fn lower_pattern(
+    n: usize,
+    t_rows: &[Vec<(usize, f64)>],
+    groups: &[Vec<usize>],
+) -> (Vec<usize>, Vec<usize>) {
+    let mut columns: Vec<Vec<usize>> = (0..n).map(|j| vec![j]).collect();
+    for group in groups {
+        let terms = local_terms(t_rows, group);
+        for ti in &terms {
+            for tj in &terms {
+                for &(a, _) in *ti {
+                    for &(b, _) in *tj {
+                        if a >= b {
+                            columns[b].push(a);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::new();
+    col_ptr.push(0);
+    for c in &mut columns {
+        c.sort_unstable();
+        c.dedup();
+        row_idx.extend_from_slice(c);
+        col_ptr.push(row_idx.len());
+    }
+    (col_ptr, row_idx)
+}
+
+/// For each group, where each entry of its element matrices goes in the reduced values.
+fn scatter_plans(
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    t_rows: &[Vec<(usize, f64)>],
+    groups: &[Vec<usize>],
+) -> Vec<Plan> {
+    let slot = |a: usize, b: usize| -> usize {
+        let range = col_ptr[b]..col_ptr[b + 1];
+        range.start
+            + row_idx[range]
+                .binary_search(&a)
+                .expect("pattern holds every coupled pair")
+    };
+    groups
+        .iter()
+        .map(|group| {
+            let terms = local_terms(t_rows, group);
+            let size = terms.len();
+            let mut plan = Plan::new();
+            for (lj, tj) in terms.iter().enumerate() {
+                for (li, ti) in terms.iter().enumerate() {
+                    for &(a, wa) in *ti {
+                        for &(b, wb) in *tj {
+                            if a >= b {
+                                plan.push(((lj * size + li) as u32, slot(a, b) as u32, wa * wb));
+                            }
+                        }
+                    }
+                }
+            }
+            plan
+        })
+        .collect()
+}
+
+/// Adds the element matrices `ke`, `me` to the reduced values `k`, `m` by their plan.
+fn scatter(plan: &Plan, ke: &[f64], me: &[f64], k: &mut [f64], m: &mut [f64]) {
+    for &(local, slot, w) in plan {
+        let (local, slot) = (local as usize, slot as usize);
+        k[slot] += w * ke[local];
+        m[slot] += w * me[local];
+    }
+}
+
 /// Element, point-mass and spring matrices (column-major, on the group's nodes), as
-/// [`crate::assembly::assemble`] forms them.
+/// [`crate::assembly::assemble`] forms them; with `skip_shells`, the 4-node shells' are left
+/// empty (the rigid part's values stand for them).
 fn contributions(
     design: &Design,
     mesh: &Mesh,
     file: &str,
-    shells: &[ShellReference],
+    skip_shells: bool,
 ) -> Result<Contributions, Error> {
     let mut k = Vec::new();
     let mut m = Vec::new();
-    let mut rotated_shells = 0;
     for i in 0..mesh.beams.len() {
         let (ke, me) = with_beam_element(design, mesh, i, file, |el| {
             Ok((el.stiffness()?, el.consistent_mass()?))
@@ -545,17 +561,12 @@ fn contributions(
         m.push(me.as_slice().to_vec());
     }
     for i in 0..mesh.shells.len() {
+        if skip_shells {
+            k.push(Vec::new());
+            m.push(Vec::new());
+            continue;
+        }
         let (ke, me) = with_shell_element(design, mesh, i, file, |el| {
-            if let Some((reference, q)) = shells
-                .get(i)
-                .and_then(|r| r.rotation_to(el).map(|q| (r, q)))
-            {
-                rotated_shells += 1;
-                return Ok((
-                    rotate_triples(&reference.k, 24, &q),
-                    rotate_triples(&reference.m, 24, &q),
-                ));
-            }
             Ok((
                 el.stiffness()?.as_slice().to_vec(),
                 el.consistent_mass()?.as_slice().to_vec(),
@@ -608,9 +619,5 @@ fn contributions(
         k.push(ke);
         m.push(vec![0.0; size * size]);
     }
-    Ok(Contributions {
-        k,
-        m,
-        rotated_shells,
-    })
+    Ok(Contributions { k, m })
 }
