@@ -139,7 +139,7 @@ fn main() {
     );
     let per_fast = 1e3 / (n * reps as f64);
     println!(
-        "| fast evaluation from the reference's modes (reused pattern, symbolic factor and wing elements; {iterations} restarts on the last design) | {:.2} | {:.2} |",
+        "| fast evaluation from the reference's modes (reused pattern in its fill-reducing order, symbolic factor and the wing's reduced matrices; {iterations} restarts on the last design) | {:.2} | {:.2} |",
         mean_fast * per_fast,
         t_fast * per_fast
     );
