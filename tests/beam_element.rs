@@ -100,23 +100,29 @@ fn sample_geometry() -> Vec<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
     ]
 }
 
-#[test]
-fn stiffness_and_mass_are_symmetric() {
+/// Runs `f` on a steel element of every sample section and geometry.
+fn each_sample_element(f: impl Fn(&BeamElement)) {
     let mat = steel();
     for s in sample_sections() {
         for (x1, x2, v) in sample_geometry() {
-            let e = BeamElement {
+            f(&BeamElement {
                 x1,
                 x2,
                 orientation: v,
                 section: &s,
                 material: &mat,
-            };
-            for m in [e.stiffness().unwrap(), e.consistent_mass().unwrap()] {
-                assert!(max_abs(&(m - m.transpose())) <= 1e-14 * max_abs(&m));
-            }
+            });
         }
     }
+}
+
+#[test]
+fn stiffness_and_mass_are_symmetric() {
+    each_sample_element(|e| {
+        for m in [e.stiffness().unwrap(), e.consistent_mass().unwrap()] {
+            assert!(max_abs(&(m - m.transpose())) <= 1e-14 * max_abs(&m));
+        }
+    });
 }
 
 /// K annihilates the six rigid-body motions and has exactly six zero eigenvalues: a free
@@ -1177,27 +1183,17 @@ fn frequency_error_converges_under_refinement() {
 /// computation of the same expression) to round-off, on skewed geometries.
 #[test]
 fn global_matrices_are_the_transformed_local_ones() {
-    let mat = steel();
-    for s in sample_sections() {
-        for (x1, x2, v) in sample_geometry() {
-            let e = BeamElement {
-                x1,
-                x2,
-                orientation: v,
-                section: &s,
-                material: &mat,
-            };
-            let t = e.transformation().unwrap();
-            for (global, local) in [
-                (e.stiffness().unwrap(), e.local_stiffness().unwrap()),
-                (
-                    e.consistent_mass().unwrap(),
-                    e.local_consistent_mass().unwrap(),
-                ),
-            ] {
-                let dense = t.transpose() * local * t;
-                assert!(max_abs(&(global - dense)) <= 1e-14 * max_abs(&dense));
-            }
+    each_sample_element(|e| {
+        let t = e.transformation().unwrap();
+        for (global, local) in [
+            (e.stiffness().unwrap(), e.local_stiffness().unwrap()),
+            (
+                e.consistent_mass().unwrap(),
+                e.local_consistent_mass().unwrap(),
+            ),
+        ] {
+            let dense = t.transpose() * local * t;
+            assert!(max_abs(&(global - dense)) <= 1e-14 * max_abs(&dense));
         }
-    }
+    });
 }
