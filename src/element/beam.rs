@@ -306,20 +306,10 @@ impl BeamElement<'_> {
 }
 
 /// `Tᵀ A T` for `T` = [`BeamElement::transformation`], block diagonal with the frame `r` on
-/// each of the four triples: block by block, `(Tᵀ A T)_ij = rᵀ A_ij r` (the dense 12 × 12
-/// products would spend three quarters of their work on the zero blocks of `T`).
+/// each of the four triples ([`super::turn_triples`]: `rᵀ A_ij r` block by block).
 fn to_global(a: &Mat12, r: &Matrix3<f64>) -> Mat12 {
-    let mut out = Mat12::zeros();
-    for j in 0..4 {
-        for i in 0..4 {
-            let block = a.fixed_view::<3, 3>(3 * i, 3 * j);
-            if block.iter().all(|&v| v == 0.0) {
-                continue;
-            }
-            out.fixed_view_mut::<3, 3>(3 * i, 3 * j)
-                .copy_from(&(r.transpose() * block * r));
-        }
-    }
+    let mut out = *a;
+    super::turn_triples(out.as_mut_slice(), 12, &[true; 4], r);
     out
 }
 

@@ -340,8 +340,8 @@ impl FastModal {
         if let Some((_, q)) = &turn {
             for (g, turned) in &self.touching {
                 let size = DOFS_PER_NODE * turned.len() / 2;
-                rigid_part::to_part_frame(&mut parts.k[*g], size, turned, q);
-                rigid_part::to_part_frame(&mut parts.m[*g], size, turned, q);
+                crate::element::turn_triples(&mut parts.k[*g], size, turned, q);
+                crate::element::turn_triples(&mut parts.m[*g], size, turned, q);
             }
         }
         seconds.elements = clock.elapsed().as_secs_f64();

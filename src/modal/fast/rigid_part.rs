@@ -353,66 +353,9 @@ fn same_row(a: &mut Vec<(usize, f64)>, b: &mut Vec<(usize, f64)>) -> bool {
     true
 }
 
-/// `A ← Λ_eᵀ A Λ_e` for a column-major `size × size` element matrix whose DOFs come in triples,
-/// `Λ_e` block diagonal with `q` on the triples flagged in `turned` and the identity on the
-/// others: the element in the rigid part's frame. Zero blocks stay zero and are skipped.
-pub(super) fn to_part_frame(a: &mut [f64], size: usize, turned: &[bool], q: &Matrix3<f64>) {
-    let triples = size / 3;
-    for bj in 0..triples {
-        for bi in 0..triples {
-            if !(turned[bi] || turned[bj]) {
-                continue;
-            }
-            let at = |r: usize, c: usize| (3 * bj + c) * size + 3 * bi + r;
-            let mut b = Matrix3::zeros();
-            for r in 0..3 {
-                for c in 0..3 {
-                    b[(r, c)] = a[at(r, c)];
-                }
-            }
-            if b.iter().all(|&v| v == 0.0) {
-                continue;
-            }
-            if turned[bi] {
-                b = q.transpose() * b;
-            }
-            if turned[bj] {
-                b *= q;
-            }
-            for r in 0..3 {
-                for c in 0..3 {
-                    a[at(r, c)] = b[(r, c)];
-                }
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// `Λᵀ A Λ` on a 2-triple matrix with the second triple turned: the closed form block by
-    /// block (`A₁₁`, `A₁₂ Q`, `Qᵀ A₂₁`, `Qᵀ A₂₂ Q`).
-    #[test]
-    fn part_frame_turns_the_flagged_triples_only() {
-        let q = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), 0.7).into_inner();
-        let full = nalgebra::DMatrix::<f64>::from_fn(6, 6, |i, j| (1 + i + 2 * j) as f64);
-        let mut a: Vec<f64> = full.as_slice().to_vec();
-        to_part_frame(&mut a, 6, &[false, true], &q);
-        let got = nalgebra::DMatrix::from_column_slice(6, 6, &a);
-        let block = |i: usize, j: usize| full.fixed_view::<3, 3>(3 * i, 3 * j).into_owned();
-        let want = [
-            [block(0, 0), block(0, 1) * q],
-            [q.transpose() * block(1, 0), q.transpose() * block(1, 1) * q],
-        ];
-        for (i, row) in want.iter().enumerate() {
-            for (j, w) in row.iter().enumerate() {
-                let g = got.fixed_view::<3, 3>(3 * i, 3 * j);
-                assert!((g - w).norm() <= 1e-13 * w.norm(), "block ({i}, {j})");
-            }
-        }
-    }
 
     #[test]
     fn rows_compare_after_merging_repeated_columns() {
