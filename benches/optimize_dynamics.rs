@@ -1,7 +1,8 @@
 //! The optimiser's fast modal evaluation of the shipped actuator (3 modes) against the full
 //! `analyze` path on the same designs (per evaluation: mean over N rounds and best round); the
 //! stroke evaluation the optimiser runs for `"over": "stroke"` terms (8 crank angles, each
-//! started from the previous angle's modes, tracked by MAC) with its time split by stage; and
+//! started from the reference's modes at that angle, tracked by MAC; at the search's residual
+//! and at the fast path's own) with its time split by stage; and
 //! the wall time of pop 100 × 100 generations actuator runs (cases/requirements.json, both
 //! NSGA-II passes) without structural terms, with a modal constraint and objective at the
 //! design's crank angle (`frequency_hz` of mode 1 ≥ 40 Hz, maximised), and with modal
@@ -17,7 +18,7 @@
 //! `OPTIMIZE_BENCH_CYCLE=0` the cycle path, `OPTIMIZE_BENCH_ROUNDS=N` sets the rounds, default 5)
 
 use flapmodal::design::Design;
-use flapmodal::modal::fast::FastModal;
+use flapmodal::modal::fast::{FastModal, FAST_TOLERANCE, SEARCH_TOLERANCE};
 use flapmodal::modal::mac::mac_matrix;
 use flapmodal::modal::wing_frame::WingFrame;
 use flapmodal::modal::{self, AnalysisOptions};
@@ -83,8 +84,9 @@ fn rounds_of(rounds: usize, mut f: impl FnMut()) -> (f64, f64) {
 
 fn main() {
     let r = Requirements::load("cases/requirements.json".as_ref()).expect("requirements");
+    let x_reference = [0.27, 0.9, 0.72, 0.02];
     let designs: Vec<Design> = [
-        [0.27, 0.9, 0.72, 0.02],
+        x_reference,
         [0.3, 0.8, 0.7, 0.024],
         [0.25, 0.95, 0.6, 0.015],
         [0.31, 0.81, 0.77, 0.027],
@@ -125,6 +127,14 @@ fn main() {
         }
     });
     let cpu_fast = (thread_cpu_seconds() - cpu_start) / rounds.max(1) as f64;
+    let (t_search, mean_search) = rounds_of(rounds, || {
+        for _ in 0..reps {
+            for d in &expanded {
+                fast.evaluate_to(d, "bench", None, SEARCH_TOLERANCE)
+                    .expect("fast");
+            }
+        }
+    });
     println!(
         "actuator {} DOF, 3 modes, factor nonzeros {}, one thread, {rounds} rounds",
         fast.dofs(),
@@ -144,6 +154,11 @@ fn main() {
         t_fast * per_fast
     );
     println!(
+        "| the same at the search's residual {SEARCH_TOLERANCE:.0e} (the optimiser's loop) | {:.2} | {:.2} |",
+        mean_search * per_fast,
+        t_search * per_fast
+    );
+    println!(
         "| one-off set-up of the fast evaluation | {:.2} (best of 3) | |",
         1e3 * t_setup
     );
@@ -152,70 +167,87 @@ fn main() {
         cpu_fast * per_fast
     );
     println!(
-        "ratio analyze / fast (same run): {:.1}",
-        (t_full / n) / (t_fast * per_fast * 1e-3)
+        "ratio analyze / fast (same run, best rounds): {:.1} at residual {FAST_TOLERANCE:.0e}, {:.1} at {SEARCH_TOLERANCE:.0e}",
+        (t_full / n) / (t_fast * per_fast * 1e-3),
+        (t_full / n) / (t_search * per_fast * 1e-3)
     );
 
-    // The stroke evaluation as the optimiser runs it, split by stage.
+    // The stroke evaluation as the optimiser runs it (search residual), then at the fast
+    // path's own, split by stage.
     let angles = 8;
     let stroke_designs: Vec<[f64; 4]> = (0..10)
         .map(|i| [0.26 + 0.002 * i as f64, 0.9, 0.72 - 0.002 * i as f64, 0.02])
         .collect();
-    let mut best_total = f64::INFINITY;
-    let mut sum_total = 0.0;
-    let mut best_stages = [0.0; 6];
-    let mut restarts = 0;
-    let mut block_solves = 0;
-    let cpu_start = thread_cpu_seconds();
-    for _ in 0..rounds {
-        let mut stages = [0.0f64; 6];
-        restarts = 0;
-        block_solves = 0;
-        let clock = Instant::now();
-        for x in &stroke_designs {
-            let mut block = None;
-            let mut previous: Option<Vec<Vec<f64>>> = None;
-            for k in 0..angles {
-                let c = Instant::now();
-                let mut design = r.design_for(*x, "stroke");
-                design.actuator.as_mut().unwrap().crank_angle_deg =
-                    360.0 * k as f64 / angles as f64;
-                let ex = design.expand_actuator("bench").unwrap().unwrap();
-                let frame = WingFrame::of_actuator(&design, &ex);
-                stages[0] += c.elapsed().as_secs_f64();
-                let modes = fast
-                    .evaluate_from(&ex.design, "bench", block.as_ref())
-                    .expect("fast");
-                stages[1] += modes.seconds.mesh;
-                stages[2] += modes.seconds.elements;
-                stages[3] += modes.seconds.assembly;
-                stages[4] += modes.seconds.solve;
-                restarts += modes.iterations;
-                block_solves += modes.block_solves;
-                let c = Instant::now();
-                let shapes: Vec<Vec<f64>> = (0..3)
-                    .map(|i| frame.local_shape(&modes.full_shape(fast.reduction(), i)))
-                    .collect();
-                if let Some(p) = &previous {
-                    std::hint::black_box(mac_matrix(p, &shapes));
+    let at_angle = |x: [f64; 4], k: usize| {
+        let mut design = r.design_for(x, "stroke");
+        design.actuator.as_mut().unwrap().crank_angle_deg = 360.0 * k as f64 / angles as f64;
+        design
+    };
+    // As the optimiser's evaluator: the reference's modes at each angle start every design's
+    // solve at that angle.
+    let mut angle_starts: Vec<faer::Mat<f64>> = Vec::new();
+    for k in 0..angles {
+        let ex = at_angle(x_reference, k)
+            .expand_actuator("bench")
+            .unwrap()
+            .unwrap();
+        let modes = fast
+            .evaluate_from(&ex.design, "bench", angle_starts.last())
+            .expect("fast");
+        angle_starts.push(modes.block);
+    }
+    for tolerance in [SEARCH_TOLERANCE, FAST_TOLERANCE] {
+        let mut best_total = f64::INFINITY;
+        let mut sum_total = 0.0;
+        let mut best_stages = [0.0; 6];
+        let mut restarts = 0;
+        let mut block_solves = 0;
+        let cpu_start = thread_cpu_seconds();
+        for _ in 0..rounds {
+            let mut stages = [0.0f64; 6];
+            restarts = 0;
+            block_solves = 0;
+            let clock = Instant::now();
+            for x in &stroke_designs {
+                let mut previous: Option<Vec<Vec<f64>>> = None;
+                for (k, start) in angle_starts.iter().enumerate() {
+                    let c = Instant::now();
+                    let design = at_angle(*x, k);
+                    let ex = design.expand_actuator("bench").unwrap().unwrap();
+                    let frame = WingFrame::of_actuator(&design, &ex);
+                    stages[0] += c.elapsed().as_secs_f64();
+                    let modes = fast
+                        .evaluate_to(&ex.design, "bench", Some(start), tolerance)
+                        .expect("fast");
+                    stages[1] += modes.seconds.mesh;
+                    stages[2] += modes.seconds.elements;
+                    stages[3] += modes.seconds.assembly;
+                    stages[4] += modes.seconds.solve;
+                    restarts += modes.iterations;
+                    block_solves += modes.block_solves;
+                    let c = Instant::now();
+                    let shapes: Vec<Vec<f64>> = (0..3)
+                        .map(|i| frame.local_shape(&modes.full_shape(fast.reduction(), i)))
+                        .collect();
+                    if let Some(p) = &previous {
+                        std::hint::black_box(mac_matrix(p, &shapes));
+                    }
+                    previous = Some(shapes);
+                    stages[5] += c.elapsed().as_secs_f64();
                 }
-                previous = Some(shapes);
-                block = Some(modes.block);
-                stages[5] += c.elapsed().as_secs_f64();
+            }
+            let total = clock.elapsed().as_secs_f64();
+            sum_total += total;
+            if total < best_total {
+                best_total = total;
+                best_stages = stages;
             }
         }
-        let total = clock.elapsed().as_secs_f64();
-        sum_total += total;
-        if total < best_total {
-            best_total = total;
-            best_stages = stages;
-        }
-    }
-    let cpu_stroke = (thread_cpu_seconds() - cpu_start) / rounds.max(1) as f64;
-    let evaluations = (stroke_designs.len() * angles) as f64;
-    let ms = |s: f64| 1e3 * s / evaluations;
-    println!(
-        "stroke evaluation ({} designs x {angles} crank angles, each angle started from the previous one, one thread): {:.2} ms per modal evaluation, mean of rounds ({:.2} ms CPU); best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} Krylov bases and {:.2} block solves per evaluation",
+        let cpu_stroke = (thread_cpu_seconds() - cpu_start) / rounds.max(1) as f64;
+        let evaluations = (stroke_designs.len() * angles) as f64;
+        let ms = |s: f64| 1e3 * s / evaluations;
+        println!(
+        "stroke evaluation at residual {tolerance:.0e} ({} designs x {angles} crank angles, each angle started from the reference's modes at that angle, one thread): {:.2} ms per modal evaluation, mean of rounds ({:.2} ms CPU); best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} Krylov bases and {:.2} block solves per evaluation",
         stroke_designs.len(),
         ms(sum_total / rounds as f64),
         ms(cpu_stroke),
@@ -229,6 +261,7 @@ fn main() {
         restarts as f64 / evaluations,
         block_solves as f64 / evaluations
     );
+    }
 
     if std::env::var("OPTIMIZE_BENCH_CYCLE").as_deref() != Ok("0") {
         use flapmodal::optimize::actuator::evaluate::{Resolution, StructuralEvaluator};

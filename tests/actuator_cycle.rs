@@ -103,7 +103,7 @@ fn a_deformation_constraint_binds_and_the_front_meets_it_in_the_full_cycle_analy
         "objectives": [ { "quantity": "max_deformation", "sense": "min" } ]
     }));
     let run = optimize_actuator(&constrained, "req.json", &settings, None).expect("runs");
-    let v = run.cycle_verification.as_ref().expect("verified");
+    let v = run.front_verification.as_ref().expect("verified");
     assert!(v.errors[0].max_relative_error <= SEARCH_ERROR, "{v:?}");
     for (i, f) in run.front.iter().enumerate() {
         let (def, _, _) = full_cycle(&constrained, f.x());

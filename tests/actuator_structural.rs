@@ -216,13 +216,28 @@ fn a_frequency_constraint_binds_and_the_front_meets_it_in_the_full_analysis() {
             full >= MIN_HZ,
             "front design {i} at {full} Hz in the full analysis"
         );
+        // The front carries the modes converged to FAST_TOLERANCE (tests/fast_modal.rs:
+        // 1e-9 against analyze), the search's (SEARCH_TOLERANCE) are kept beside them (1e-5).
         let rel = ((f.structural[k] - full) / full).abs();
         assert!(
             rel <= 1e-9,
-            "design {i}: in-loop {} Hz, analyze {full} Hz",
+            "design {i}: front {} Hz, analyze {full} Hz",
             f.structural[k]
         );
+        let rel = ((f.structural_search[k] - full) / full).abs();
+        assert!(
+            rel <= 1e-5,
+            "design {i}: search {} Hz, analyze {full} Hz",
+            f.structural_search[k]
+        );
     }
+    let v = one
+        .front_verification
+        .as_ref()
+        .expect("modal terms are verified");
+    assert!(v.search.is_none(), "no cycle quantity");
+    assert_eq!(v.errors.len(), 1);
+    assert!(v.errors[0].max_relative_error <= 1e-5, "{v:?}");
     // The front moved: the constrained compromise is another design.
     let moved = one.compromise().x() != free.compromise().x();
     assert!(moved, "the compromise did not move");

@@ -120,6 +120,49 @@ fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
     eprintln!("largest relative frequency difference fast vs analyze: {worst:e}");
 }
 
+/// Inside the optimiser's search each pair is converged to `SEARCH_TOLERANCE` = 1e-3 only:
+/// frequencies within 1e-5 of `analyze` (relative eigenvalue error about r² = 1e-6, frequency
+/// 5e-7, with a factor of 20 to spare), shapes with MAC ≥ 0.999 (angle about r / relative gap,
+/// 1e-3 / 0.07 for the closest wanted pair: 1 − MAC ≈ 2e-4), on the same designs as above.
+#[test]
+fn search_evaluations_are_within_1e_5_of_the_full_analysis() {
+    use flapmodal::modal::fast::SEARCH_TOLERANCE;
+    let designs = designs();
+    let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
+    let mut worst = 0.0f64;
+    for d in &designs {
+        let options = AnalysisOptions {
+            modes: Some(MODES),
+            ..Default::default()
+        };
+        let analysis = modal::analyze_design(d, "test", &options).expect("analysis");
+        let got = fast
+            .evaluate_to(&expanded(d), "test", None, SEARCH_TOLERANCE)
+            .expect("search evaluation");
+        assert!(got.residuals.iter().all(|r| *r <= SEARCH_TOLERANCE));
+        for (k, (f, mode)) in got
+            .frequencies_hz
+            .iter()
+            .zip(&analysis.result.modes)
+            .enumerate()
+        {
+            let e = mode.frequency_hz;
+            let rel = ((f - e) / e).abs();
+            worst = worst.max(rel);
+            assert!(
+                rel <= 1e-5,
+                "{} mode {}: search {f} Hz, analyze {e} Hz",
+                d.name,
+                k + 1
+            );
+            let shape = got.full_shape(fast.reduction(), k);
+            let mac = flapmodal::modal::mac::mac(&shape, &analysis.shapes[k]);
+            assert!(mac >= 0.999, "{} mode {}: MAC {mac}", d.name, k + 1);
+        }
+    }
+    eprintln!("largest relative frequency difference search vs analyze: {worst:e}");
+}
+
 /// A wing of another membrane thickness is not a rigid motion of the reference's elements:
 /// every shell is computed afresh, and the frequencies still equal `analyze`'s (tolerance as
 /// above).
@@ -158,11 +201,14 @@ fn a_design_of_another_topology_is_refused_not_misread() {
 }
 
 /// The optimiser's stroke evaluation tracks modes as `sweep` does (an independent path: full
-/// analyses at each angle, tracks by the same MAC rule): same frequencies to 1e-9 and the same
-/// mode numbers at each of the 8 crank angles, on the shipped baseline geometry.
+/// analyses at each angle, tracks by the same MAC rule): the same mode numbers at each of the
+/// 8 crank angles, on the shipped baseline geometry, and the same frequencies to 1e-9 at the
+/// final front's resolution (residual `FAST_TOLERANCE`, see the first test) and to 1e-5 at the
+/// search's (residual `SEARCH_TOLERANCE` = 1e-3: relative eigenvalue error about r² = 1e-6,
+/// frequency 5e-7; 1e-5 leaves a factor of 20 for a pair closer to its neighbour).
 #[test]
 fn stroke_tracking_agrees_with_sweep() {
-    use flapmodal::optimize::actuator::evaluate::StructuralEvaluator;
+    use flapmodal::optimize::actuator::evaluate::{Resolution, StructuralEvaluator};
     let text = std::fs::read_to_string("cases/requirements-dynamics.json").expect("case");
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["hold_nominal"] = false.into();
@@ -180,22 +226,28 @@ fn stroke_tracking_agrees_with_sweep() {
     let evaluator = StructuralEvaluator::new(&r, "req.json", plan).expect("evaluator");
     let baseline = Design::load("cases/baseline.json".as_ref()).unwrap();
     let x = decision_vector(&baseline);
-    let tracked = evaluator.tracked_modes(x).expect("tracked");
     let design = r.design_for(x, "baseline-x");
     let options = AnalysisOptions {
         modes: Some(modes),
         ..Default::default()
     };
-    let sweep =
-        modal::sweep::sweep(&design, "test", &tracked.crank_angles_deg, &options).expect("sweep");
-    assert_eq!(tracked.crank_angles_deg.len(), 8);
-    for (t, track) in sweep.tracks.iter().enumerate() {
-        assert_eq!(track.mode, tracked.mode[t], "track {t} mode numbers");
-        for (f, g) in track.frequency_hz.iter().zip(&tracked.frequency_hz[t]) {
-            assert!(
-                ((f - g) / f).abs() <= 1e-9,
-                "track {t}: sweep {f}, optimiser {g}"
+    let angles = evaluator.crank_angles_deg();
+    assert_eq!(angles.len(), 8);
+    let sweep = modal::sweep::sweep(&design, "test", &angles, &options).expect("sweep");
+    for (resolution, tolerance) in [(Resolution::Full, 1e-9), (Resolution::Search, 1e-5)] {
+        let tracked = evaluator.tracked_modes(x, resolution).expect("tracked");
+        assert_eq!(tracked.crank_angles_deg, angles);
+        for (t, track) in sweep.tracks.iter().enumerate() {
+            assert_eq!(
+                track.mode, tracked.mode[t],
+                "{resolution:?}: track {t} mode numbers"
             );
+            for (f, g) in track.frequency_hz.iter().zip(&tracked.frequency_hz[t]) {
+                assert!(
+                    ((f - g) / f).abs() <= tolerance,
+                    "{resolution:?}: track {t}: sweep {f}, optimiser {g}"
+                );
+            }
         }
     }
 }
@@ -224,8 +276,9 @@ fn tracks_follow_the_shape_through_a_swap() {
 /// mode of `analyze` with the largest effective rotary inertia about the flapping axis
 /// (rx through the rocker pivot; 0.94–0.99 for the flapping mode away from the crossing, and
 /// still the largest, 0.27–0.46, where it mixes with the membrane mode), with `analyze`'s
-/// frequency of that mode (1e-9, as above). The stroke objective then takes the flapping
-/// mode's peak, not raw mode 1's.
+/// frequency of that mode (1e-9 at the final front's resolution, as above; the search's
+/// tracking gives the same mode numbers, frequencies to 1e-5). The stroke objective then
+/// takes the flapping mode's peak, not raw mode 1's.
 #[test]
 fn tracked_mode_1_is_the_flapping_mode_where_modes_1_and_2_swap() {
     use flapmodal::optimize::actuator::evaluate::{Resolution, StructuralEvaluator};
@@ -251,8 +304,22 @@ fn tracked_mode_1_is_the_flapping_mode_where_modes_1_and_2_swap() {
             "fixture {f} Hz, template {g} Hz"
         );
     }
-    let tracked = evaluator.tracked_modes(x).expect("tracked");
+    let tracked = evaluator
+        .tracked_modes(x, Resolution::Full)
+        .expect("tracked");
     assert_eq!(tracked.crank_angles_deg.len(), 24);
+    let search = evaluator
+        .tracked_modes(x, Resolution::Search)
+        .expect("tracked in the search");
+    assert_eq!(
+        search.mode, tracked.mode,
+        "the search tracks the same modes"
+    );
+    for (a, b) in search.frequency_hz.iter().zip(&tracked.frequency_hz) {
+        for (f, g) in a.iter().zip(b) {
+            assert!(((f - g) / g).abs() <= 1e-5, "search {f} Hz, full {g} Hz");
+        }
+    }
     let options = AnalysisOptions {
         modes: Some(modes),
         ..Default::default()
@@ -295,11 +362,13 @@ fn tracked_mode_1_is_the_flapping_mode_where_modes_1_and_2_swap() {
         tracked.mode[0]
     );
     // `frequency_hz` of mode 1 over the stroke, sense min: its worst value is the peak.
-    let values = evaluator
-        .values(x, 0.0, Resolution::Search)
-        .expect("values");
+    let values = evaluator.values(x, 0.0, Resolution::Full).expect("values");
     let tracked_peak = tracked.frequency_hz[0].iter().copied().fold(0.0, f64::max);
     assert_eq!(values[0], tracked_peak);
+    let in_search = evaluator
+        .values(x, 0.0, Resolution::Search)
+        .expect("values");
+    assert!(((in_search[0] - tracked_peak) / tracked_peak).abs() <= 1e-5);
     assert!(((tracked_peak - flapping_peak) / flapping_peak).abs() <= 1e-9);
     assert!(
         flapping_peak > raw_mode_1_peak + 1.0,

@@ -539,23 +539,33 @@ fn actuator_table(run: &ActuatorRun) -> String {
             let _ = writeln!(s, "  {name}: {}", values.join(" "));
         }
     }
-    if let Some(v) = &optimization.cycle_verification {
+    if let Some(v) = &optimization.front_verification {
         let _ = writeln!(
             s,
-            "cycle quantities re-analysed at full resolution on {} front designs ({:.3} s per design in the search, {:.3} s at full resolution); dropped: {} infeasible, {} dominated",
+            "structural quantities re-analysed at full resolution on {} front designs; dropped: {} infeasible, {} dominated",
             v.designs,
-            v.search_seconds_per_design,
-            v.full_seconds_per_design,
             v.dropped_infeasible,
             v.dropped_dominated
         );
+        if let Some(t) = &v.modal_tolerance {
+            let _ = writeln!(
+                s,
+                "  modes converged to a relative residual of {:.0e} in the search, {:.0e} on the front",
+                t.search, t.full
+            );
+        }
+        if v.search.is_some() {
+            let _ = writeln!(
+                s,
+                "  cycle analysis {:.3} s per design in the search, {:.3} s at full resolution",
+                v.search_seconds_per_design, v.full_seconds_per_design
+            );
+        }
         for e in &v.errors {
             let _ = writeln!(
                 s,
-                "  search error of {}: max {:.2} %, mean {:.2} %",
-                e.quantity,
-                100.0 * e.max_relative_error,
-                100.0 * e.mean_relative_error
+                "  search error of {}: max {:.2e}, mean {:.2e} (relative)",
+                e.quantity, e.max_relative_error, e.mean_relative_error
             );
         }
     }

@@ -545,6 +545,11 @@ impl FixedPatternEigen {
                 "{modes} modes need a start block of more than {modes} and at most {n} vectors, found {q}"
             )));
         }
+        if !(tolerance > 0.0 && tolerance < 1.0) {
+            return Err(SolveError::InvalidInput(format!(
+                "a relative residual tolerance of {tolerance}: it must lie between 0 and 1"
+            )));
+        }
         if blocks < 2 {
             return Err(SolveError::InvalidInput(format!(
                 "the Krylov basis needs at least 2 blocks, found {blocks}"

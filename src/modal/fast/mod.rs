@@ -65,6 +65,17 @@ use rigid_part::RigidPart;
 /// times below the 1e-9 agreement with `analyze` the tests check.
 pub const FAST_TOLERANCE: f64 = 1e-5;
 
+/// Relative residual of the optimiser's evaluations inside the search
+/// ([`FastModal::evaluate_to`]): a search needs frequencies to a few digits, not ten. By the
+/// same r² law the relative eigenvalue error is about 1e-6, the frequency error 5e-7; measured
+/// on the stroke evaluation of the shipped actuator (10 designs × 8 crank angles, 3 modes)
+/// against solves converged to 1e-7: at most 3.5e-7 in frequency (1e-4: 2.0e-8; 3e-3: 7.9e-7;
+/// 1e-2: 3.7e-6), for 3.67 block solves per evaluation against 7.24 at [`FAST_TOLERANCE`].
+/// `tests/fast_modal.rs` checks 1e-5 against `analyze`, and a MAC ≥ 0.999 (the shape error is
+/// about r / relative gap; the closest wanted pair is 7 % apart). The optimiser's final front
+/// is evaluated again at [`FAST_TOLERANCE`].
+pub const SEARCH_TOLERANCE: f64 = 1e-3;
+
 /// Vectors per Krylov block beyond the wanted modes: the block spans the wanted modes and
 /// their nearest neighbours of the reference design. Measured on the stroke evaluation of the
 /// shipped actuator (3 modes, 8 crank angles, tolerance 1e-5), vectors solved per evaluation:
@@ -312,6 +323,18 @@ impl FastModal {
         file: &str,
         start: Option<&Mat<f64>>,
     ) -> Result<FastModes, FastModalError> {
+        self.evaluate_to(design, file, start, FAST_TOLERANCE)
+    }
+
+    /// [`Self::evaluate_from`] with every pair converged to the relative residual `tolerance`
+    /// instead of [`FAST_TOLERANCE`] (the optimiser's search takes [`SEARCH_TOLERANCE`]).
+    pub fn evaluate_to(
+        &self,
+        design: &Design,
+        file: &str,
+        start: Option<&Mat<f64>>,
+        tolerance: f64,
+    ) -> Result<FastModes, FastModalError> {
         let clock = Instant::now();
         let mesh = Mesh::generate(design, file).map_err(FastModalError::Failed)?;
         let topo = topology(design, &mesh, file).map_err(FastModalError::Failed)?;
@@ -381,7 +404,7 @@ impl FastModal {
         }
         let mut solution = self
             .solver
-            .solve(&k, &m, self.modes, start.as_ref(), FAST_TOLERANCE)
+            .solve(&k, &m, self.modes, start.as_ref(), tolerance)
             .map_err(|source| {
                 FastModalError::Failed(Error::Solve {
                     file: file.to_string(),

@@ -4,12 +4,22 @@
 //! reduction, sparsity pattern and symbolic factorization shared by every design, built once
 //! from the nominal K, ψ crank-rocker of the requirements).
 //!
-//! Over the stroke the crank angles are solved one after the other, each started from the
-//! previous angle's converged subspace (a deterministic warm start: the result does not depend
-//! on which thread evaluates which design, so a run is reproducible from its seed for any
-//! thread count). Warm starts from a design's parent are not used for that reason. Modes are
-//! tracked between neighbouring angles by the greedy MAC matching `sweep` uses, in each
-//! angle's wing frame ([`crate::modal::wing_frame`]).
+//! Modal quantities are computed at two resolutions too: inside the search
+//! ([`Resolution::Search`]) each pair is converged to the relative residual
+//! [`crate::modal::fast::SEARCH_TOLERANCE`] (1e-3: frequencies within about 5e-7, half the
+//! block solves), and for the final front ([`Resolution::Full`]) to
+//! [`crate::modal::fast::FAST_TOLERANCE`] (1e-5: `analyze`'s frequencies within 1e-9).
+//!
+//! Over the stroke each crank angle is started from the reference design's converged modes at
+//! that angle, solved once when the evaluator is built (a deterministic warm start: the result
+//! does not depend on which thread evaluates which design, so a run is reproducible from its
+//! seed for any thread count; warm starts from a design's parent are not used for that
+//! reason). Modes change more between crank angles 45° apart than between designs at one
+//! angle: on the stroke bench (10 designs × 8 angles, residual 1e-3) 2.15 block solves per
+//! angle against 3.67 when each angle starts from the design's previous angle, and 2.51
+//! against 3.71 with the designs spread over crank ratios 0.26–0.44. Modes are tracked between
+//! neighbouring angles by the greedy MAC matching `sweep` uses, in each angle's wing frame
+//! ([`crate::modal::wing_frame`]).
 //!
 //! Cycle quantities come from the flapping-cycle analysis of the design
 //! ([`crate::dynamics::cycle`], what the `cycle` command runs) at two resolutions:
@@ -34,11 +44,12 @@ use super::structural::{CycleSearchSettings, Over, Quantity, StructuralPlan, Ter
 use super::Requirements;
 use crate::error::Error;
 use crate::mechanism::synthesize_crank_rocker;
-use crate::modal::fast::{FastModal, FastModalError};
+use crate::modal::fast::{FastModal, FastModalError, FAST_TOLERANCE, SEARCH_TOLERANCE};
 use crate::modal::mac::mac_matrix;
 use crate::modal::resonance::nearest_harmonic;
 use crate::modal::wing_frame::WingFrame;
 use crate::modal::RayleighCoefficients;
+use faer::Mat;
 
 /// Modes 1…3 enter a `resonance_margin` without `mode`.
 pub const RESONANCE_MODES: usize = 3;
@@ -54,12 +65,14 @@ pub struct TrackedModes {
     pub mode: Vec<Vec<usize>>,
 }
 
-/// The resolution of a cycle analysis (module docs).
+/// The resolution of a modal or cycle evaluation (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Resolution {
-    /// The coarse settings of `structural.cycle`, inside the search.
+    /// The coarse settings of `structural.cycle` and modes converged to
+    /// [`crate::modal::fast::SEARCH_TOLERANCE`], inside the search.
     Search,
-    /// The `cycle` command's defaults on the design as written, for the final front.
+    /// The `cycle` command's defaults on the design as written and modes converged to
+    /// [`crate::modal::fast::FAST_TOLERANCE`], for the final front.
     Full,
 }
 
@@ -100,8 +113,11 @@ pub struct StructuralEvaluator {
     file: String,
     plan: StructuralPlan,
     fast: FastModal,
+    /// The reference design's converged block at each of [`Self::crank_angles_deg`]: the
+    /// start of every design's solve at that angle.
+    angle_starts: Vec<Mat<f64>>,
     rayleigh: Option<RayleighCoefficients>,
-    modal_cache: Mutex<HashMap<Key, Arc<TrackedModes>>>,
+    modal_cache: Mutex<HashMap<(Key, Resolution), Arc<TrackedModes>>>,
     cycle_cache: Mutex<HashMap<(Key, Resolution), CycleQuantities>>,
 }
 
@@ -153,11 +169,12 @@ impl StructuralEvaluator {
             .expect("requirements designs are actuators");
         let fast = FastModal::new(&expanded.design, file, plan.modes)?;
         let rayleigh = crate::modal::rayleigh_coefficients(reference.damping.as_ref());
-        let evaluator = Self {
+        let mut evaluator = Self {
             requirements: requirements.clone(),
             file: file.to_string(),
             plan,
             fast,
+            angle_starts: Vec::new(),
             rayleigh,
             modal_cache: Mutex::new(HashMap::new()),
             cycle_cache: Mutex::new(HashMap::new()),
@@ -193,6 +210,30 @@ impl StructuralEvaluator {
                     reroot(e, "actuator.wing.battens", "structural.cycle.wing_elements")
                 })?;
         }
+        // The reference's modes at each crank angle, each angle started from the previous.
+        let mut starts: Vec<Mat<f64>> = Vec::new();
+        for (k, &angle) in evaluator.crank_angles_deg().iter().enumerate() {
+            let mut at = reference.clone();
+            if let Some(a) = at.actuator.as_mut() {
+                a.crank_angle_deg = angle;
+            }
+            let expanded = at
+                .expand_actuator(file)?
+                .expect("requirements designs are actuators");
+            let modes = evaluator
+                .fast
+                .evaluate_from(&expanded.design, file, starts.last())
+                .map_err(|e| match e {
+                    FastModalError::Failed(e) => e,
+                    FastModalError::Topology(s) => Error::invalid(
+                        file,
+                        "template",
+                        format!("the template at crank angle {angle}° (stroke angle {k}): {s}"),
+                    ),
+                })?;
+            starts.push(modes.block);
+        }
+        evaluator.angle_starts = starts;
         Ok(evaluator)
     }
 
@@ -214,6 +255,11 @@ impl StructuralEvaluator {
     /// Whether the plan has a cycle quantity.
     pub fn has_cycle_terms(&self) -> bool {
         self.plan.terms.iter().any(|t| t.quantity.is_cycle())
+    }
+
+    /// Whether any term needs the modal analysis.
+    pub fn has_modal_terms(&self) -> bool {
+        self.plan.terms.iter().any(|t| t.quantity.is_modal())
     }
 
     /// The design the cycle analysis of `x` runs on at `resolution`: the requirements' design
@@ -309,13 +355,21 @@ impl StructuralEvaluator {
             .collect()
     }
 
-    /// The tracked modes of design `x = [a/d, b/d, c/d, L]` over [`Self::crank_angles_deg`].
-    pub fn tracked_modes(&self, x: [f64; 4]) -> Result<TrackedModes, String> {
+    /// The tracked modes of design `x = [a/d, b/d, c/d, L]` over [`Self::crank_angles_deg`],
+    /// converged as `resolution` asks.
+    pub fn tracked_modes(
+        &self,
+        x: [f64; 4],
+        resolution: Resolution,
+    ) -> Result<TrackedModes, String> {
+        let tolerance = match resolution {
+            Resolution::Search => SEARCH_TOLERANCE,
+            Resolution::Full => FAST_TOLERANCE,
+        };
         let angles = self.crank_angles_deg();
         let mut frames: Vec<Vec<Vec<f64>>> = Vec::with_capacity(angles.len());
         let mut freqs: Vec<Vec<f64>> = Vec::with_capacity(angles.len());
-        let mut block = None;
-        for &angle in &angles {
+        for (k, &angle) in angles.iter().enumerate() {
             let mut design = self.requirements.design_for(x, &self.requirements.name);
             if let Some(a) = design.actuator.as_mut() {
                 a.crank_angle_deg = angle;
@@ -327,7 +381,12 @@ impl StructuralEvaluator {
             let frame = WingFrame::of_actuator(&design, &expanded);
             let modes = self
                 .fast
-                .evaluate_from(&expanded.design, &self.file, block.as_ref())
+                .evaluate_to(
+                    &expanded.design,
+                    &self.file,
+                    self.angle_starts.get(k),
+                    tolerance,
+                )
                 .map_err(|e| match e {
                     FastModalError::Topology(s) => format!("topology differs: {s}"),
                     FastModalError::Failed(e) => e.to_string(),
@@ -336,8 +395,7 @@ impl StructuralEvaluator {
                 .map(|i| frame.local_shape(&modes.full_shape(self.fast.reduction(), i)))
                 .collect();
             frames.push(shapes);
-            freqs.push(modes.frequencies_hz.clone());
-            block = Some(modes.block);
+            freqs.push(modes.frequencies_hz);
         }
         let n_modes = self.plan.modes;
         let mut order: Vec<Vec<usize>> = vec![(0..n_modes).collect()];
@@ -370,7 +428,7 @@ impl StructuralEvaluator {
     }
 
     /// The value of every term of the plan for design `x` whose closed-form bending stress
-    /// bound is `bending_stress` (Pa), cycle quantities at `resolution`. `Err` when the model
+    /// bound is `bending_stress` (Pa), modal and cycle quantities at `resolution`. `Err` when the model
     /// cannot be analysed.
     pub fn values(
         &self,
@@ -399,7 +457,7 @@ impl StructuralEvaluator {
         let wants =
             |f: fn(Quantity) -> bool| terms.iter().zip(needed).any(|(t, &n)| n && f(t.quantity));
         let tracked = if wants(Quantity::is_modal) {
-            Some(self.cached_tracked_modes(x)?)
+            Some(self.cached_tracked_modes(x, resolution)?)
         } else {
             None
         };
@@ -427,15 +485,20 @@ impl StructuralEvaluator {
         Ok(values)
     }
 
-    fn cached_tracked_modes(&self, x: [f64; 4]) -> Result<Arc<TrackedModes>, String> {
-        if let Some(t) = self.modal_cache.lock().expect("cache").get(&key(x)) {
+    fn cached_tracked_modes(
+        &self,
+        x: [f64; 4],
+        resolution: Resolution,
+    ) -> Result<Arc<TrackedModes>, String> {
+        let cache_key = (key(x), resolution);
+        if let Some(t) = self.modal_cache.lock().expect("cache").get(&cache_key) {
             return Ok(t.clone());
         }
-        let t = Arc::new(self.tracked_modes(x)?);
+        let t = Arc::new(self.tracked_modes(x, resolution)?);
         self.modal_cache
             .lock()
             .expect("cache")
-            .insert(key(x), t.clone());
+            .insert(cache_key, t.clone());
         Ok(t)
     }
 }

@@ -107,9 +107,9 @@ pub struct ActuatorOptimization {
     pub compromise_index: usize,
     /// Hypervolume of the front against its stated reference point.
     pub hypervolume: Option<FrontHypervolume>,
-    /// The full-resolution check of the cycle quantities (with cycle quantities only).
+    /// The full-resolution check of the modal and cycle quantities (with such quantities only).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub cycle_verification: Option<super::verify::FrontVerification>,
+    pub front_verification: Option<super::verify::FrontVerification>,
     /// How the baseline and the compromise were chosen.
     pub selection_rules: SelectionRules,
     /// Evaluations of both passes, and how many failed.
@@ -254,9 +254,9 @@ impl ActuatorOptimization {
     }
 
     /// Indices of the structural quantities whose search values differ in kind from the final
-    /// ones (the cycle quantities, re-analysed at full resolution).
+    /// ones (the modal and cycle quantities, re-analysed at full resolution).
     fn search_columns(&self) -> Vec<usize> {
-        match &self.cycle_verification {
+        match &self.front_verification {
             None => Vec::new(),
             Some(v) => self
                 .structural_quantity_names

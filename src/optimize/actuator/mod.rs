@@ -103,7 +103,7 @@ pub use requirements::{
     ActuatorTemplate, DesignBounds, Requirements, SearchSettings, SegmentTemplate,
 };
 pub use run::{optimize_actuator, progress_steps};
-pub use verify::{FrontVerification, ResolutionError, FULL_RESOLUTION};
+pub use verify::{FrontVerification, ModalTolerance, ResolutionError, FULL_RESOLUTION};
 
 /// Names of the two objectives, in order (both minimised).
 pub const OBJECTIVE_NAMES: [&str; 2] = ["transmission_deviation_deg", "peak_potential_energy_j"];

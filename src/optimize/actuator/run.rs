@@ -205,7 +205,7 @@ pub fn optimize_actuator(
         f.structural_search = f.structural.clone();
     }
     let mut warnings = requirements.warnings();
-    let cycle_verification =
+    let front_verification =
         super::verify::verify_front(&problem, &mut front, file, &mut warnings)?;
     let objectives: Vec<Vec<f64>> = front.iter().map(|f| f.objectives.clone()).collect();
     let compromise_index = if problem.n_objectives() == 2 {
@@ -234,7 +234,7 @@ pub fn optimize_actuator(
         baseline_index: 0,
         compromise_index,
         hypervolume,
-        cycle_verification,
+        front_verification,
         selection_rules: SelectionRules {
             baseline: BASELINE_RULE,
             compromise: if problem.n_objectives() == 2 {

@@ -1,8 +1,10 @@
-//! The final front's full-resolution check of the cycle quantities: every front design's
-//! flapping cycle is re-analysed with the `cycle` command's own settings on the design as
-//! written to disk ([`Resolution::Full`]); its structural values, objectives and constraints
+//! The final front's full-resolution check of the modal and cycle quantities: every front
+//! design's modes are solved again to [`crate::modal::fast::FAST_TOLERANCE`] (the search's
+//! are converged to [`crate::modal::fast::SEARCH_TOLERANCE`]) and its flapping cycle is
+//! re-analysed with the `cycle` command's own settings on the design as written to disk
+//! ([`Resolution::Full`]); its structural values, objectives and constraints
 //! are replaced by those, designs that then break a structural bound are dropped, the rest is
-//! filtered for dominance again, and the search's error (coarse against full, per cycle
+//! filtered for dominance again, and the search's error (search against full, per modal or cycle
 //! quantity) is measured and reported ([`FrontVerification`]).
 
 use rayon::prelude::*;
@@ -14,7 +16,7 @@ use super::{ActuatorProblem, FrontDesign, CONSTRAINT_NAMES};
 use crate::error::Error;
 use crate::optimize::nsga2::pareto_dominates;
 
-/// The search's error on one cycle quantity over the final front.
+/// The search's error on one modal or cycle quantity over the final front.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResolutionError {
     /// The quantity's label (as in `structural_quantity_names`).
@@ -25,26 +27,41 @@ pub struct ResolutionError {
     pub mean_relative_error: f64,
 }
 
-/// How the final front's cycle quantities were checked.
+/// How the final front's modal and cycle quantities were checked.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrontVerification {
-    /// The cycle analysis's resolution inside the search.
-    pub search: CycleSearchSettings,
-    /// "the cycle command's defaults": 360 steps per period, 6 periods, 36 model angles, the
-    /// template's wing mesh.
+    /// The cycle analysis's resolution inside the search (with cycle quantities).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub search: Option<CycleSearchSettings>,
+    /// The relative residual the search's modes were converged to, and the final front's
+    /// (with modal quantities).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub modal_tolerance: Option<ModalTolerance>,
+    /// The full resolution of the cycle quantities: the cycle command's defaults (360 steps
+    /// per period, 6 periods, 36 model angles, the template's wing mesh).
     pub full: &'static str,
     /// Front designs re-analysed.
     pub designs: usize,
-    /// Per cycle quantity, the search's error against the full analysis.
+    /// Per modal or cycle quantity, the search's error against the full analysis.
     pub errors: Vec<ResolutionError>,
     /// Designs dropped because they break a structural bound at full resolution.
     pub dropped_infeasible: usize,
     /// Designs dropped because they are dominated at full resolution.
     pub dropped_dominated: usize,
-    /// Mean wall time of one cycle analysis inside the search, s (cached repeats excluded).
+    /// Mean wall time of one cycle analysis inside the search, s (cached repeats excluded; 0
+    /// without cycle quantities).
     pub search_seconds_per_design: f64,
-    /// Mean wall time of one full-resolution cycle analysis, s.
+    /// Mean wall time of one full-resolution cycle analysis, s (0 without cycle quantities).
     pub full_seconds_per_design: f64,
+}
+
+/// The relative residuals of the modal evaluations.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ModalTolerance {
+    /// Inside the search: [`crate::modal::fast::SEARCH_TOLERANCE`].
+    pub search: f64,
+    /// On the final front: [`crate::modal::fast::FAST_TOLERANCE`].
+    pub full: f64,
 }
 
 /// The full-resolution settings as [`FrontVerification::full`] states them.
@@ -61,7 +78,8 @@ pub(super) fn verify_front(
     let Some(s) = problem.structural() else {
         return Ok(None);
     };
-    if !s.has_cycle_terms() {
+    let (modal, cycle) = (s.has_modal_terms(), s.has_cycle_terms());
+    if !modal && !cycle {
         return Ok(None);
     }
     let plan = s.plan();
@@ -74,10 +92,10 @@ pub(super) fn verify_front(
             s.values(f.x(), stress, Resolution::Full)
         })
         .collect();
-    let cycle_terms: Vec<usize> = (0..plan.terms.len())
-        .filter(|&t| plan.terms[t].quantity.is_cycle())
+    let verified_terms: Vec<usize> = (0..plan.terms.len())
+        .filter(|&t| plan.terms[t].quantity.is_cycle() || plan.terms[t].quantity.is_modal())
         .collect();
-    let mut sums = vec![(0.0f64, 0.0f64, 0usize); cycle_terms.len()];
+    let mut sums = vec![(0.0f64, 0.0f64, 0usize); verified_terms.len()];
     let mut full_seconds = 0.0;
     let designs = front.len();
     let mut kept = Vec::with_capacity(front.len());
@@ -87,17 +105,19 @@ pub(super) fn verify_front(
             Ok(v) => v,
             Err(e) => {
                 warnings.push(format!(
-                    "front design {:?}: the full-resolution cycle analysis failed ({e}); dropped",
+                    "front design {:?}: the full-resolution analysis failed ({e}); dropped",
                     f.x()
                 ));
                 dropped_infeasible += 1;
                 continue;
             }
         };
-        full_seconds += s
-            .cycle_quantities(f.x(), Resolution::Full)
-            .map_or(0.0, |q| q.seconds);
-        for (k, &t) in cycle_terms.iter().enumerate() {
+        if cycle {
+            full_seconds += s
+                .cycle_quantities(f.x(), Resolution::Full)
+                .map_or(0.0, |q| q.seconds);
+        }
+        for (k, &t) in verified_terms.iter().enumerate() {
             let (search, exact) = (f.structural[t], values[t]);
             let rel = (search - exact).abs() / exact.abs().max(f64::MIN_POSITIVE);
             sums[k].0 = sums[k].0.max(rel);
@@ -134,22 +154,26 @@ pub(super) fn verify_front(
             file,
             "structural.constraints",
             format!(
-                "none of the {designs} front designs meets every structural constraint in the full-resolution cycle analysis: the search's coarse cycle analysis (structural.cycle) misjudges them; refine structural.cycle or relax the bounds"
+                "none of the {designs} front designs meets every structural constraint in the full-resolution analysis: the search's coarse cycle analysis (structural.cycle) or its modes misjudge them; refine structural.cycle or relax the bounds"
             ),
         ));
     }
     if dropped_infeasible > 0 {
         warnings.push(format!(
-            "{dropped_infeasible} of {designs} front designs break a structural constraint in the full-resolution cycle analysis and were dropped"
+            "{dropped_infeasible} of {designs} front designs break a structural constraint in the full-resolution analysis and were dropped"
         ));
     }
     *front = kept;
     let search_seconds = s.mean_search_cycle_seconds();
     Ok(Some(FrontVerification {
-        search: s.cycle_settings().clone(),
+        search: cycle.then(|| s.cycle_settings().clone()),
+        modal_tolerance: modal.then_some(ModalTolerance {
+            search: crate::modal::fast::SEARCH_TOLERANCE,
+            full: crate::modal::fast::FAST_TOLERANCE,
+        }),
         full: FULL_RESOLUTION,
         designs,
-        errors: cycle_terms
+        errors: verified_terms
             .iter()
             .zip(sums)
             .map(|(&t, (max, sum, n))| ResolutionError {
