@@ -890,4 +890,24 @@ mod tests {
             );
         }
     }
+
+    /// A residual tolerance outside (0, 1) is refused before any work: 0 or NaN could never be
+    /// met, 1 or more would accept any vector.
+    #[test]
+    fn a_tolerance_outside_zero_one_is_refused() {
+        let n = 60;
+        let label: Vec<usize> = (0..n).collect();
+        let (col_ptr, row_idx, k, m) = chain(&label);
+        let solver = FixedPatternEigen::new_ordered(n, col_ptr, row_idx).expect("pattern");
+        let start = Mat::<f64>::from_fn(n, 5, |i, j| ((i * (j + 2)) % 11) as f64 - 5.0);
+        for tolerance in [0.0, -1e-5, 1.0, f64::NAN, f64::INFINITY] {
+            match solver.solve(&k, &m, 3, start.as_ref(), tolerance) {
+                Err(SolveError::InvalidInput(message)) => {
+                    assert!(message.contains("tolerance"), "{message}")
+                }
+                other => panic!("tolerance {tolerance}: {other:?}"),
+            }
+        }
+        assert!(solver.solve(&k, &m, 3, start.as_ref(), 1e-8).is_ok());
+    }
 }

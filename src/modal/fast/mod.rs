@@ -70,7 +70,8 @@ pub const FAST_TOLERANCE: f64 = 1e-5;
 /// same r² law the relative eigenvalue error is about 1e-6, the frequency error 5e-7; measured
 /// on the stroke evaluation of the shipped actuator (10 designs × 8 crank angles, 3 modes)
 /// against solves converged to 1e-7: at most 3.5e-7 in frequency (1e-4: 2.0e-8; 3e-3: 7.9e-7;
-/// 1e-2: 3.7e-6), for 3.67 block solves per evaluation against 7.24 at [`FAST_TOLERANCE`].
+/// 1e-2: 3.7e-6), for 3.67 block solves per evaluation against 7.24 at [`FAST_TOLERANCE`]
+/// (each angle started from the previous one).
 /// `tests/fast_modal.rs` checks 1e-5 against `analyze`, and a MAC ≥ 0.999 (the shape error is
 /// about r / relative gap; the closest wanted pair is 7 % apart). The optimiser's final front
 /// is evaluated again at [`FAST_TOLERANCE`].

@@ -38,8 +38,10 @@ pub struct FrontVerification {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub modal_tolerance: Option<ModalTolerance>,
     /// The full resolution of the cycle quantities: the cycle command's defaults (360 steps
-    /// per period, 6 periods, 36 model angles, the template's wing mesh).
-    pub full: &'static str,
+    /// per period, 6 periods, 36 model angles, the template's wing mesh; with cycle
+    /// quantities).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub full: Option<&'static str>,
     /// Front designs re-analysed.
     pub designs: usize,
     /// Per modal or cycle quantity, the search's error against the full analysis.
@@ -171,7 +173,7 @@ pub(super) fn verify_front(
             search: crate::modal::fast::SEARCH_TOLERANCE,
             full: crate::modal::fast::FAST_TOLERANCE,
         }),
-        full: FULL_RESOLUTION,
+        full: cycle.then_some(FULL_RESOLUTION),
         designs,
         errors: verified_terms
             .iter()
