@@ -722,3 +722,55 @@ fn shipped_damped_actuators_follow_the_strain_energy_estimate() {
         }
     }
 }
+
+/// Negative Rayleigh coefficients (anchors 2 % at 100 Hz and 5 % at 50 Hz give β < 0) drive the
+/// high modes of `tests/fixtures/negative-rayleigh-beam.json` (found by the `analyze_small`
+/// fuzz target) below ζ = −1. Each mode's ratio is still the Rayleigh closed form
+/// ζ = α/2ω + βω/2 with α, β from the two anchors, its decay rate ζω, and its damped frequency
+/// ω√(1 − ζ²)/2π while |ζ| < 1 and 0 beyond (real roots −ζω ± ω√(ζ² − 1): no oscillation),
+/// never NaN.
+#[test]
+fn rayleigh_ratios_beyond_minus_one_have_no_damped_frequency_and_no_nan() {
+    let design = Design::load("tests/fixtures/negative-rayleigh-beam.json".as_ref()).unwrap();
+    let analysis =
+        modal::analyze_design(&design, "negative-rayleigh-beam.json", &Default::default())
+            .expect("analysis");
+    // The anchors' 2 × 2 system: ζᵢ = α/(2ωᵢ) + βωᵢ/2 at ω = 2π·100 and 2π·50.
+    let (w1, z1, w2, z2) = (2.0 * PI * 100.0, 0.02, 2.0 * PI * 50.0, 0.05);
+    let det = 1.0 / (2.0 * w1) * w2 / 2.0 - 1.0 / (2.0 * w2) * w1 / 2.0;
+    let alpha = (z1 * w2 / 2.0 - z2 * w1 / 2.0) / det;
+    let beta = (z2 / (2.0 * w1) - z1 / (2.0 * w2)) / det;
+    assert!(beta < 0.0, "β = {beta}");
+    let mut beyond = 0;
+    for m in analysis
+        .result
+        .modes
+        .iter()
+        .filter(|m| m.kind == ModeKind::Elastic)
+    {
+        let w = m.angular_frequency;
+        let z = m.damping_ratio.expect("Rayleigh ratio");
+        let want = alpha / (2.0 * w) + beta * w / 2.0;
+        assert!(
+            (z - want).abs() <= 1e-9 * want.abs(),
+            "mode {}: ζ {z} vs {want}",
+            m.mode
+        );
+        let decay = m.decay_rate.expect("decay rate");
+        assert!((decay - z * w).abs() <= 1e-9 * (z * w).abs());
+        let fd = m.damped_frequency_hz.expect("damped frequency");
+        assert!(fd.is_finite(), "mode {}: damped frequency {fd}", m.mode);
+        if z.abs() < 1.0 {
+            let want = w * (1.0 - z * z).sqrt() / (2.0 * PI);
+            assert!(
+                (fd - want).abs() <= 1e-9 * want,
+                "mode {}: {fd} vs {want}",
+                m.mode
+            );
+        } else {
+            beyond += 1;
+            assert_eq!(fd, 0.0, "mode {}: ζ = {z}", m.mode);
+        }
+    }
+    assert!(beyond >= 1, "the fixture has a mode beyond ζ = −1");
+}

@@ -129,13 +129,15 @@ pub fn projection_modes(requested: usize) -> usize {
 }
 
 /// The damping fields a Rayleigh-damped real mode gains: decay rate ζω and damped frequency
-/// ω√(1 − ζ²)/2π (0 when ζ ≥ 1).
+/// ω√(1 − ζ²)/2π, 0 when |ζ| ≥ 1 (the roots −ζω ± ω√(ζ² − 1) of the mode's characteristic
+/// equation are then real: no oscillation, decaying for ζ ≥ 1, growing for ζ ≤ −1 — negative
+/// Rayleigh coefficients give such modes far from their anchors, with a warning).
 pub fn rayleigh_fields(mode: &mut Mode) {
     let (Some(z), w) = (mode.damping_ratio, mode.angular_frequency) else {
         return;
     };
     mode.decay_rate = Some(z * w);
-    mode.damped_frequency_hz = Some(if z < 1.0 {
+    mode.damped_frequency_hz = Some(if z.abs() < 1.0 {
         w * (1.0 - z * z).sqrt() / (2.0 * PI)
     } else {
         0.0
