@@ -64,14 +64,12 @@ fn designs() -> Vec<Design> {
     out
 }
 
-/// Frequencies within 1e-9 relative: the fast path stops at a relative residual of
-/// `FAST_TOLERANCE` = 1e-5, and a Rayleigh quotient's relative error is about the residual
-/// squared (measured, see `FAST_TOLERANCE`), 1e-10; `analyze`'s own Lanczos pairs are converged
-/// further. Shapes: the angle between a residual-r Ritz vector and the eigenvector is about
-/// r / relative gap (Davis–Kahan; the nearest gap of the 3 wanted modes to the 4th is about
-/// 5 %), so 1 − MAC ≈ (1e-5 / 0.05)² = 4e-8; checked at 1e-6.
-#[test]
-fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
+/// Evaluates every design of [`designs`] on the first one's structure with every pair
+/// converged to the relative residual `tolerance`, against `analyze`: frequencies within
+/// `max_relative`, MAC at least `min_mac`, residuals at most `tolerance`, and the wing reused
+/// on every design (each of its shell elements is the reference's turned with the rocker, so
+/// the rotation shortcut is what was checked). Returns the largest frequency difference.
+fn against_analyze(tolerance: f64, max_relative: f64, min_mac: f64) -> f64 {
     let designs = designs();
     let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
     let mut worst = 0.0f64;
@@ -82,9 +80,10 @@ fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
         };
         let analysis = modal::analyze_design(d, "test", &options).expect("analysis");
         let got = fast
-            .evaluate(&expanded(d), "test")
+            .evaluate_to(&expanded(d), "test", None, tolerance)
             .expect("fast evaluation");
         assert_eq!(got.frequencies_hz.len(), MODES);
+        assert!(got.residuals.iter().all(|r| *r <= tolerance));
         for (k, (f, mode)) in got
             .frequencies_hz
             .iter()
@@ -95,21 +94,15 @@ fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
             let rel = ((f - e) / e).abs();
             worst = worst.max(rel);
             assert!(
-                rel <= 1e-9,
+                rel <= max_relative,
                 "{} mode {}: fast {f} Hz, analyze {e} Hz (rel {rel:e})",
                 d.name,
                 k + 1
             );
             let shape = got.full_shape(fast.reduction(), k);
             let mac = flapmodal::modal::mac::mac(&shape, &analysis.shapes[k]);
-            assert!(mac >= 1.0 - 1e-6, "{} mode {}: MAC {mac}", d.name, k + 1);
+            assert!(mac >= min_mac, "{} mode {}: MAC {mac}", d.name, k + 1);
         }
-        assert!(got
-            .residuals
-            .iter()
-            .all(|r| *r <= flapmodal::modal::fast::FAST_TOLERANCE));
-        // Every design shares the template's wing: each of its shell elements is the
-        // reference's turned with the rocker, so the rotation shortcut is what was checked.
         assert_eq!(
             got.reused_shells,
             analysis.mesh.shells.len(),
@@ -117,6 +110,18 @@ fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
             d.name
         );
     }
+    worst
+}
+
+/// Frequencies within 1e-9 relative: the fast path stops at a relative residual of
+/// `FAST_TOLERANCE` = 1e-5, and a Rayleigh quotient's relative error is about the residual
+/// squared (measured, see `FAST_TOLERANCE`), 1e-10; `analyze`'s own Lanczos pairs are converged
+/// further. Shapes: the angle between a residual-r Ritz vector and the eigenvector is about
+/// r / relative gap (Davis–Kahan; the nearest gap of the 3 wanted modes to the 4th is about
+/// 5 %), so 1 − MAC ≈ (1e-5 / 0.05)² = 4e-8; checked at 1e-6.
+#[test]
+fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
+    let worst = against_analyze(flapmodal::modal::fast::FAST_TOLERANCE, 1e-9, 1.0 - 1e-6);
     eprintln!("largest relative frequency difference fast vs analyze: {worst:e}");
 }
 
@@ -126,40 +131,7 @@ fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
 /// 1e-3 / 0.07 for the closest wanted pair: 1 − MAC ≈ 2e-4), on the same designs as above.
 #[test]
 fn search_evaluations_are_within_1e_5_of_the_full_analysis() {
-    use flapmodal::modal::fast::SEARCH_TOLERANCE;
-    let designs = designs();
-    let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
-    let mut worst = 0.0f64;
-    for d in &designs {
-        let options = AnalysisOptions {
-            modes: Some(MODES),
-            ..Default::default()
-        };
-        let analysis = modal::analyze_design(d, "test", &options).expect("analysis");
-        let got = fast
-            .evaluate_to(&expanded(d), "test", None, SEARCH_TOLERANCE)
-            .expect("search evaluation");
-        assert!(got.residuals.iter().all(|r| *r <= SEARCH_TOLERANCE));
-        for (k, (f, mode)) in got
-            .frequencies_hz
-            .iter()
-            .zip(&analysis.result.modes)
-            .enumerate()
-        {
-            let e = mode.frequency_hz;
-            let rel = ((f - e) / e).abs();
-            worst = worst.max(rel);
-            assert!(
-                rel <= 1e-5,
-                "{} mode {}: search {f} Hz, analyze {e} Hz",
-                d.name,
-                k + 1
-            );
-            let shape = got.full_shape(fast.reduction(), k);
-            let mac = flapmodal::modal::mac::mac(&shape, &analysis.shapes[k]);
-            assert!(mac >= 0.999, "{} mode {}: MAC {mac}", d.name, k + 1);
-        }
-    }
+    let worst = against_analyze(flapmodal::modal::fast::SEARCH_TOLERANCE, 1e-5, 0.999);
     eprintln!("largest relative frequency difference search vs analyze: {worst:e}");
 }
 
