@@ -130,8 +130,7 @@ fn main() {
     let (t_search, mean_search) = rounds_of(rounds, || {
         for _ in 0..reps {
             for d in &expanded {
-                fast.evaluate_to(d, "bench", None, SEARCH_TOLERANCE)
-                    .expect("fast");
+                fast.evaluate_search(d, "bench", None).expect("fast");
             }
         }
     });
@@ -154,7 +153,9 @@ fn main() {
         t_fast * per_fast
     );
     println!(
-        "| the same at the search's residual {SEARCH_TOLERANCE:.0e} (the optimiser's loop) | {:.2} | {:.2} |",
+        "| the search's evaluation: the wing's Craig–Bampton reduction ({} fixed-interface modes, {} DOFs), residual {SEARCH_TOLERANCE:.0e} (the optimiser's loop) | {:.2} | {:.2} |",
+        fast.part_reduction().map_or(0, |r| r.0),
+        fast.part_reduction().map_or(fast.dofs(), |r| r.1),
         mean_search * per_fast,
         t_search * per_fast
     );
@@ -196,7 +197,16 @@ fn main() {
             .expect("fast");
         angle_starts.push(modes.block);
     }
-    for tolerance in [SEARCH_TOLERANCE, FAST_TOLERANCE] {
+    // Frequencies of every (design, angle) of the last variant (the unreduced 1e-5 solve):
+    // the reference of the others' errors.
+    let mut frequencies: Vec<Vec<Vec<f64>>> = Vec::new();
+    let variants = [
+        ("search: wing reduced, residual", true, SEARCH_TOLERANCE),
+        ("unreduced, residual", false, SEARCH_TOLERANCE),
+        ("final front: unreduced, residual", false, FAST_TOLERANCE),
+    ];
+    for (label, reduce, tolerance) in variants {
+        let mut found: Vec<Vec<f64>> = Vec::new();
         let mut best_total = f64::INFINITY;
         let mut sum_total = 0.0;
         let mut best_stages = [0.0; 6];
@@ -207,6 +217,7 @@ fn main() {
             let mut stages = [0.0f64; 6];
             restarts = 0;
             block_solves = 0;
+            found.clear();
             let clock = Instant::now();
             for x in &stroke_designs {
                 let mut previous: Option<Vec<Vec<f64>>> = None;
@@ -216,9 +227,13 @@ fn main() {
                     let ex = design.expand_actuator("bench").unwrap().unwrap();
                     let frame = WingFrame::of_actuator(&design, &ex);
                     stages[0] += c.elapsed().as_secs_f64();
-                    let modes = fast
-                        .evaluate_to(&ex.design, "bench", Some(start), tolerance)
-                        .expect("fast");
+                    let modes = if reduce {
+                        fast.evaluate_search(&ex.design, "bench", Some(start))
+                    } else {
+                        fast.evaluate_to(&ex.design, "bench", Some(start), tolerance)
+                    }
+                    .expect("fast");
+                    found.push(modes.frequencies_hz.clone());
                     stages[1] += modes.seconds.mesh;
                     stages[2] += modes.seconds.elements;
                     stages[3] += modes.seconds.assembly;
@@ -246,8 +261,9 @@ fn main() {
         let cpu_stroke = (thread_cpu_seconds() - cpu_start) / rounds.max(1) as f64;
         let evaluations = (stroke_designs.len() * angles) as f64;
         let ms = |s: f64| 1e3 * s / evaluations;
+        frequencies.push(found);
         println!(
-        "stroke evaluation at residual {tolerance:.0e} ({} designs x {angles} crank angles, each angle started from the reference's modes at that angle, one thread): {:.2} ms per modal evaluation, mean of rounds ({:.2} ms CPU); best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} Krylov bases and {:.2} block solves per evaluation",
+        "stroke evaluation, {label} {tolerance:.0e} ({} designs x {angles} crank angles, each angle started from the reference's modes at that angle, one thread): {:.2} ms per modal evaluation, mean of rounds ({:.2} ms CPU); best round {:.2} ms = expansion and wing frame {:.2} + mesh {:.2} + element matrices {:.2} + assembly {:.2} + factorization and eigen iterations {:.2} + shapes and MAC {:.2}; {:.2} Krylov bases and {:.2} block solves per evaluation",
         stroke_designs.len(),
         ms(sum_total / rounds as f64),
         ms(cpu_stroke),
@@ -261,6 +277,15 @@ fn main() {
         restarts as f64 / evaluations,
         block_solves as f64 / evaluations
     );
+    }
+    let reference = frequencies.last().expect("variants");
+    for ((label, _, tolerance), found) in variants.iter().zip(&frequencies) {
+        let worst = found
+            .iter()
+            .zip(reference)
+            .flat_map(|(a, b)| a.iter().zip(b).map(|(f, g)| ((f - g) / g).abs()))
+            .fold(0.0, f64::max);
+        println!("stroke evaluation, {label} {tolerance:.0e}: largest relative frequency difference from the final front's {worst:.1e}");
     }
 
     if std::env::var("OPTIMIZE_BENCH_CYCLE").as_deref() != Ok("0") {

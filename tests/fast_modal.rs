@@ -64,12 +64,15 @@ fn designs() -> Vec<Design> {
     out
 }
 
-/// Evaluates every design of [`designs`] on the first one's structure with every pair
-/// converged to the relative residual `tolerance`, against `analyze`: frequencies within
-/// `max_relative`, MAC at least `min_mac`, residuals at most `tolerance`, and the wing reused
-/// on every design (each of its shell elements is the reference's turned with the rocker, so
-/// the rotation shortcut is what was checked). Returns the largest frequency difference.
-fn against_analyze(tolerance: f64, max_relative: f64, min_mac: f64) -> f64 {
+/// Evaluates every design of [`designs`] on the first one's structure — the search's
+/// evaluation (`search`: the wing's Craig–Bampton reduction, residual `SEARCH_TOLERANCE`) or
+/// the final front's (unreduced, `FAST_TOLERANCE`) — against `analyze`: frequencies within
+/// `max_relative`, MAC at least `min_mac`, residuals at most the tolerance, the reduction used
+/// exactly in the search, and the wing reused on every design (each of its shell elements is
+/// the reference's turned with the rocker, so the rotation shortcut is what was checked).
+/// Returns the largest frequency difference.
+fn against_analyze(search: bool, max_relative: f64, min_mac: f64) -> f64 {
+    use flapmodal::modal::fast::{FAST_TOLERANCE, SEARCH_TOLERANCE};
     let designs = designs();
     let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
     let mut worst = 0.0f64;
@@ -79,11 +82,23 @@ fn against_analyze(tolerance: f64, max_relative: f64, min_mac: f64) -> f64 {
             ..Default::default()
         };
         let analysis = modal::analyze_design(d, "test", &options).expect("analysis");
-        let got = fast
-            .evaluate_to(&expanded(d), "test", None, tolerance)
-            .expect("fast evaluation");
+        let (got, tolerance) = if search {
+            let got = fast.evaluate_search(&expanded(d), "test", None);
+            (got.expect("search evaluation"), SEARCH_TOLERANCE)
+        } else {
+            let got = fast.evaluate_to(&expanded(d), "test", None, FAST_TOLERANCE);
+            (got.expect("fast evaluation"), FAST_TOLERANCE)
+        };
         assert_eq!(got.frequencies_hz.len(), MODES);
         assert!(got.residuals.iter().all(|r| *r <= tolerance));
+        let reduced = fast.part_reduction().map(|(modes, _)| modes);
+        assert!(reduced.is_some(), "the wing has a Craig–Bampton reduction");
+        assert_eq!(
+            got.component_modes,
+            if search { reduced.unwrap() } else { 0 },
+            "{}: reduced in the search only",
+            d.name
+        );
         for (k, (f, mode)) in got
             .frequencies_hz
             .iter()
@@ -121,17 +136,19 @@ fn against_analyze(tolerance: f64, max_relative: f64, min_mac: f64) -> f64 {
 /// 5 %), so 1 − MAC ≈ (1e-5 / 0.05)² = 4e-8; checked at 1e-6.
 #[test]
 fn fast_frequencies_equal_the_full_analysis_to_1e_9() {
-    let worst = against_analyze(flapmodal::modal::fast::FAST_TOLERANCE, 1e-9, 1.0 - 1e-6);
+    let worst = against_analyze(false, 1e-9, 1.0 - 1e-6);
     eprintln!("largest relative frequency difference fast vs analyze: {worst:e}");
 }
 
-/// Inside the optimiser's search each pair is converged to `SEARCH_TOLERANCE` = 1e-3 only:
-/// frequencies within 1e-5 of `analyze` (relative eigenvalue error about r² = 1e-6, frequency
-/// 5e-7, with a factor of 20 to spare), shapes with MAC ≥ 0.999 (angle about r / relative gap,
+/// Inside the optimiser's search the wing is reduced (Craig–Bampton, fixed-interface modes
+/// below 20 × the highest wanted frequency: about 1e-7 in frequency, measured in
+/// `modal::fast::craig_bampton`) and each pair converged to `SEARCH_TOLERANCE` = 1e-3 only
+/// (relative eigenvalue error about r² = 1e-6, frequency 5e-7): frequencies within 1e-5 of
+/// `analyze` (a factor of 15 to spare), shapes with MAC ≥ 0.999 (angle about r / relative gap,
 /// 1e-3 / 0.07 for the closest wanted pair: 1 − MAC ≈ 2e-4), on the same designs as above.
 #[test]
 fn search_evaluations_are_within_1e_5_of_the_full_analysis() {
-    let worst = against_analyze(flapmodal::modal::fast::SEARCH_TOLERANCE, 1e-5, 0.999);
+    let worst = against_analyze(true, 1e-5, 0.999);
     eprintln!("largest relative frequency difference search vs analyze: {worst:e}");
 }
 
@@ -156,6 +173,38 @@ fn shells_of_another_section_are_computed_not_rotated() {
     assert_eq!(got.reused_shells, 0);
     for (f, e) in got.frequencies_hz.iter().zip(analyze_frequencies(&other)) {
         assert!(((f - e) / e).abs() <= 1e-9, "fast {f} Hz, analyze {e} Hz");
+    }
+}
+
+/// The wing's spar and battens belong to the rigid part with the membrane, so a spar whose
+/// section is turned about its axis (another orientation vector, the points unchanged) is not
+/// a rigid motion of the reference's part: the wing is assembled afresh, the search's
+/// evaluation falls back to the unreduced pencil, and the frequencies still equal `analyze`'s
+/// of the same design (1e-9 and, at the search's residual, 1e-5, as above).
+#[test]
+fn a_spar_turned_about_its_axis_is_computed_not_rotated() {
+    let designs = designs();
+    let fast = FastModal::new(&expanded(&designs[0]), "test", MODES).expect("reference");
+    let mut plain = expanded(&designs[0]);
+    let spar = plain
+        .beams
+        .iter_mut()
+        .find(|b| b.part.as_deref() == Some("wing spar"))
+        .expect("a spar");
+    spar.orientation = Some([1.0, 0.0, 0.5]);
+    let want = analyze_frequencies(&plain);
+    let got = fast.evaluate(&plain, "test").expect("fast");
+    assert_eq!(got.reused_shells, 0);
+    let search = fast.evaluate_search(&plain, "test", None).expect("search");
+    assert_eq!(search.component_modes, 0);
+    for ((f, g), e) in got
+        .frequencies_hz
+        .iter()
+        .zip(&search.frequencies_hz)
+        .zip(&want)
+    {
+        assert!(((f - e) / e).abs() <= 1e-9, "fast {f} Hz, analyze {e} Hz");
+        assert!(((g - e) / e).abs() <= 1e-5, "search {g} Hz, analyze {e} Hz");
     }
 }
 

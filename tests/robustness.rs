@@ -580,6 +580,74 @@ fn a_free_beam_with_a_doubled_rigid_link_reports_ascending_eigenvalues() {
     assert!(a.result.modes.iter().all(|m| m.converged));
 }
 
+/// Fuzz reproducer (`analyze_small`): `tests/fixtures/soft-spring-lossy-beam.json`, one free
+/// steel beam element (L = √10 m) with a 0.001 N/m spring along z between its two ends, 10¹²
+/// softer than the beam, and a loss factor of 5 (complex modes). Round-off mixed the spring's
+/// mode into the rigid cluster: one of the rigid motions failed the rigid test, came out
+/// "elastic" at ω² ≈ 1e-10 rad²/s² (the rigid modes' round-off level), and the complex path,
+/// which listed the rigid modes first, reported the eigenvalues out of order. Now the list is
+/// ascending, such a mode is named in a warning, and the spring's own mode is right.
+#[test]
+fn an_unresolved_mode_among_the_rigid_ones_is_warned_and_the_list_is_ascending() {
+    let design = Design::load(&Path::new(ROOT).join("tests/fixtures/soft-spring-lossy-beam.json"))
+        .expect("fixture");
+    let a = modal::analyze_design(&design, "soft-spring-lossy-beam.json", &Default::default())
+        .expect("analyze");
+    let modes = &a.result.modes;
+    let lambdas: Vec<f64> = modes.iter().map(|m| m.eigenvalue).collect();
+    assert!(
+        lambdas.windows(2).all(|w| w[0] <= w[1]),
+        "not ascending: {lambdas:?}"
+    );
+    // The warning's own definition (modal::checks::unresolved_warnings): elastic modes within
+    // a factor UNRESOLVED_FACTOR of the largest rigid |ω²|.
+    let noise = modes
+        .iter()
+        .filter(|m| m.kind == ModeKind::Rigid)
+        .map(|m| m.eigenvalue.abs())
+        .fold(0.0, f64::max);
+    let unresolved: Vec<usize> = modes
+        .iter()
+        .filter(|m| {
+            m.kind != ModeKind::Rigid
+                && m.eigenvalue.abs() <= flapmodal::modal::checks::UNRESOLVED_FACTOR * noise
+        })
+        .map(|m| m.mode)
+        .collect();
+    // A free body has six zero modes; the spring holds one of them (below), so five remain at
+    // round-off level, whatever the rigid test calls them.
+    let near_zero = modes.iter().filter(|m| m.eigenvalue.abs() <= 1e-6).count();
+    assert_eq!(near_zero, 5, "{lambdas:?}");
+    let warned: Vec<&String> = a
+        .result
+        .warnings
+        .iter()
+        .filter(|w| w.contains("not resolved from zero"))
+        .collect();
+    assert_eq!(warned.len(), unresolved.len(), "{warned:?}");
+    for (w, mode) in warned.iter().zip(&unresolved) {
+        assert!(w.starts_with(&format!("mode {mode} ")), "{w}");
+    }
+    // The spring turns the beam about the horizontal axis normal to it through its centre:
+    // the ends move ±θL/2 along z, so ω² = kL²/J with J = mL²/12, i.e. 12k/m (the section's
+    // rotary inertia adds h²/L² ≈ 4e-5 to J).
+    let m = 7850.0 * 0.01 * 0.02 * 10f64.sqrt();
+    let omega = (12.0 * 0.001 / m).sqrt();
+    let spring_mode = modes
+        .iter()
+        .find(|m| {
+            m.strain_energy_fraction
+                .get("springs")
+                .is_some_and(|f| *f > 0.99)
+        })
+        .expect("the spring's mode");
+    assert!(
+        rel(spring_mode.angular_frequency, omega) < 1e-4,
+        "{} vs {omega}",
+        spring_mode.angular_frequency
+    );
+}
+
 #[test]
 fn soft_spring_under_a_stiff_body_gives_the_closed_form() {
     // A steel bar 1e12 times stiffer than its support: a 1 m bar (mass ρAL) on grounded

@@ -15,6 +15,11 @@
 //!   unconnected and the model far softer than the one drawn.
 //! - Overdamping: the Rayleigh fit ζ(ω) = α/(2ω) + βω/2 grows without bound away from its
 //!   anchors, and a computed mode with ζ ≥ 1 does not oscillate at all.
+//! - Unresolved modes: the rigid modes' computed ω² (zero in exact arithmetic) measure the
+//!   round-off of the solve, about ε‖K‖ in the mass-normalised basis. An elastic mode whose ω²
+//!   is within [`UNRESOLVED_FACTOR`] of that level is not told apart from a rigid motion: its
+//!   frequency is noise, and the usual cause is a spring or section typed in the wrong unit
+//!   (a stiffness 10¹⁰ or more below the rest of the model).
 //!
 //! # Plausibility bands
 //!
@@ -48,7 +53,7 @@ use std::collections::BTreeSet;
 use nalgebra::Vector3;
 
 use super::naming::ModelNames;
-use super::{ModalResult, Mode};
+use super::{ModalResult, Mode, ModeKind};
 use crate::design::Design;
 use crate::element::shell::ShellElement;
 use crate::element::shell_triangle::TriangleShellElement;
@@ -401,6 +406,34 @@ pub fn actuator_warnings(design: &Design, result: &ModalResult) -> Vec<String> {
 
 /// A warning for every computed mode the Rayleigh fit makes overdamped (ζ ≥ 1), naming the
 /// mode and the anchors (or coefficients) the fit came from.
+/// An elastic mode with ω² at most this many times the largest |ω²| of the rigid modes is
+/// reported as unresolved: a factor 10 clears the scatter of round-off between the near-zero
+/// pairs of one solve.
+pub const UNRESOLVED_FACTOR: f64 = 10.0;
+
+/// Warns about elastic modes whose ω² lies at the round-off level of the rigid modes' (module
+/// docs). Nothing when the model has no rigid modes.
+pub fn unresolved_warnings(modes: &[Mode]) -> Vec<String> {
+    let noise = modes
+        .iter()
+        .filter(|m| m.kind == ModeKind::Rigid)
+        .map(|m| m.eigenvalue.abs())
+        .fold(0.0_f64, f64::max);
+    if noise <= 0.0 {
+        return Vec::new();
+    }
+    modes
+        .iter()
+        .filter(|m| m.kind != ModeKind::Rigid && m.eigenvalue.abs() <= UNRESOLVED_FACTOR * noise)
+        .map(|m| {
+            format!(
+                "mode {} deforms the structure but its ω² = {:.3e} rad²/s² is at the round-off level of the rigid modes' (|ω²| ≤ {noise:.3e}): its frequency is not resolved from zero; a spring or section in the model is probably 10¹⁰ or more softer than the rest (a unit slip?)",
+                m.mode, m.eigenvalue
+            )
+        })
+        .collect()
+}
+
 pub fn overdamped_warnings(design: &Design, modes: &[Mode]) -> Vec<String> {
     let Some(damping) = &design.damping else {
         return Vec::new();

@@ -646,6 +646,14 @@ pub fn complex_modes(
         shapes.push(system.reduction.expand(&real));
         complex_shapes.push(Some(shape));
     }
+    // Ascending ω² (the rigid modes' computed ω², the roots' |λ|²), as the real modes are: a
+    // root whose |λ| is at round-off level may sort among the rigid modes
+    // (checks::unresolved_warnings says so). The sort is stable, so the rigid modes keep
+    // their order.
+    let mut entries: Vec<_> = modes.into_iter().zip(shapes).zip(complex_shapes).collect();
+    entries.sort_by(|a, b| a.0 .0.eigenvalue.total_cmp(&b.0 .0.eigenvalue));
+    let ((mut modes, shapes), complex_shapes): ((Vec<Mode>, Vec<Vec<f64>>), Vec<_>) =
+        entries.into_iter().unzip();
     // Consecutive numbers in ascending |λ|; an `--around-hz` search starts from the global
     // number of the lowest undamped mode the kept roots pair with.
     let first = match target_omega {

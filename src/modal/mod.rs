@@ -619,6 +619,7 @@ pub fn analyze_named(
         shapes.push(shape);
         warnings.extend(mode_warnings);
     }
+    warnings.extend(checks::unresolved_warnings(&modes));
     let energies = energy::strain_energy_by_part(design, &mesh, &system.k_full, &shapes, file)?;
     let kinetic = energy::kinetic_energy_by_part(design, &mesh, &system.m_full, &shapes, file)?;
     for (mode, t) in modes.iter_mut().zip(&kinetic) {

@@ -21,10 +21,11 @@
 //! and the reference design's converged modes as the start block of every solve. A design whose topology or constraint equations differ from the
 //! reference is refused ([`FastModalError::Topology`]); the caller analyses it in full.
 //!
-//! The wing's 4-node shells are a rigid part ([`rigid_part`]): when a design's wing is a rigid
-//! motion of the reference's (the wing only turns with the rocker), its reduced matrices are
-//! the reference's, written once, and the design is solved with the wing's DOFs in the wing's
-//! own frame — no wing element matrix is formed, rotated or scattered per design.
+//! The wing's 4-node shells, with the spar and battens on them, are a rigid part
+//! ([`rigid_part`]): when a design's wing is a rigid motion of the reference's (the wing only
+//! turns with the rocker), its reduced matrices are the reference's, written once, and the
+//! design is solved with the wing's DOFs in the wing's own frame — no wing element matrix is
+//! formed, rotated or scattered per design.
 //!
 //! Per design: mesh generation, the element matrices of everything but the wing (the links'
 //! lengths and angles change with every design; the elements touching the wing are turned into
@@ -33,6 +34,13 @@
 //! whose wing is not a rigid motion of the reference's (another thickness, say) has every
 //! element formed and scattered. The shapes and the start blocks a caller sees are in the
 //! reduction's numbering and the global frame.
+//!
+//! Inside an optimiser's search ([`FastModal::evaluate_search`]) the wing's interior is also
+//! reduced, once for the family, to its static constraint modes and its fixed-interface modes
+//! ([`craig_bampton`]): on the shipped actuator the pencil solved per design has 189 DOFs
+//! instead of 1,162, its frequencies within about 1e-7 of the unreduced pencil's, and the
+//! pairs are converged to [`SEARCH_TOLERANCE`]. The final front is solved unreduced
+//! ([`FastModal::evaluate_to`] at [`FAST_TOLERANCE`]).
 //!
 //! Left out against `analyze`: report quantities (participation, strain energy shares, scaled
 //! shapes), backward errors on the assembled matrices and the Sturm check; the final front of
@@ -55,6 +63,7 @@ use crate::error::Error;
 use crate::mesh::Mesh;
 use crate::solve::fixed_pattern::FixedPatternEigen;
 use crate::solve::SolveError;
+use craig_bampton::CraigBampton;
 use rigid_part::RigidPart;
 
 /// Relative residual every returned pair meets. The eigenvalues are Rayleigh quotients, whose
@@ -72,9 +81,10 @@ pub const FAST_TOLERANCE: f64 = 1e-5;
 /// against solves converged to 1e-7: at most 3.5e-7 in frequency (1e-4: 2.0e-8; 3e-3: 7.9e-7;
 /// 1e-2: 3.7e-6), for 3.67 block solves per evaluation against 7.24 at [`FAST_TOLERANCE`]
 /// (each angle started from the previous one).
-/// `tests/fast_modal.rs` checks 1e-5 against `analyze`, and a MAC ≥ 0.999 (the shape error is
-/// about r / relative gap; the closest wanted pair is 7 % apart). The optimiser's final front
-/// is evaluated again at [`FAST_TOLERANCE`].
+/// `tests/fast_modal.rs` checks 1e-5 against `analyze` (on the wing's Craig–Bampton reduction,
+/// as the search runs it), and a MAC ≥ 0.999 (the shape error is about r / relative gap; the
+/// closest wanted pair is 7 % apart). The optimiser's final front is evaluated again at
+/// [`FAST_TOLERANCE`], unreduced.
 pub const SEARCH_TOLERANCE: f64 = 1e-3;
 
 /// Vectors per Krylov block beyond the wanted modes: the block spans the wanted modes and
@@ -126,6 +136,9 @@ pub struct FastModes {
     /// Shell elements whose matrices were the reference's, the wing turned as a rigid part
     /// (the others were computed).
     pub reused_shells: usize,
+    /// Fixed-interface modes of the part's Craig–Bampton reduction the pencil was solved on
+    /// (0: unreduced).
+    pub component_modes: usize,
 }
 
 /// Wall time of the stages of one fast evaluation, s.
@@ -172,15 +185,20 @@ pub struct FastModal {
     start: Mat<f64>,
     /// Each reduced DOF's index in the solver's (fill-reducing) numbering.
     position: Vec<usize>,
-    /// The reference's 4-node shells as a rigid part, if it has any.
+    /// The reference's 4-node shells and the beams on them as a rigid part, if it has any.
     rigid: Option<RigidPart>,
-    /// Groups other than the rigid part's shells with a node on the part: index and, per
+    /// Per group: one of the rigid part's elements (none without a part).
+    in_part: Vec<bool>,
+    /// The part's Craig–Bampton reduction for the search ([`Self::evaluate_search`]).
+    reduction_of_part: Option<CraigBampton>,
+    /// Groups other than the rigid part's elements with a node on the part: index and, per
     /// triple of the group's DOFs, whether it is a part node's.
     touching: Vec<(usize, Vec<bool>)>,
 }
 
 pub use rigid_part::RIGID_MOTION_TOLERANCE;
 
+pub mod craig_bampton;
 pub mod rigid_part;
 
 impl FastModal {
@@ -227,6 +245,7 @@ impl FastModal {
         }
         let (col_ptr, row_idx) = lower_pattern(n, &t_rows, &topology.groups);
         let plans = scatter_plans(&col_ptr, &row_idx, &t_rows, &topology.groups);
+        let pattern = (col_ptr.clone(), row_idx.clone());
         let solver = FixedPatternEigen::new_ordered(n, col_ptr, row_idx).map_err(solve_err)?;
         let q = (modes + EXTRA_VECTORS).min(n);
         if modes == 0 || q <= modes {
@@ -238,13 +257,18 @@ impl FastModal {
         }
         let mut rng = ChaCha8Rng::seed_from_u64(0x5EED_FA57);
         let random = Mat::<f64>::from_fn(n, q, |_, _| rng.gen_range(-1.0..1.0));
-        // The reference's 4-node shells, scattered once: the rigid part's values.
-        let fresh = contributions(reference, &mesh, file, false)?;
+        // The reference's 4-node shells and the beams on them, scattered once: the rigid
+        // part's values.
+        let fresh = contributions(reference, &mesh, file, None)?;
         let first_shell = mesh.beams.len();
-        let part_groups = first_shell..first_shell + mesh.shells.len();
+        let mut in_part = vec![false; topology.groups.len()];
+        for g in (first_shell..first_shell + mesh.shells.len()).chain(rigid_part::part_beams(&mesh))
+        {
+            in_part[g] = true;
+        }
         let nnz = solver.nnz();
         let (mut part_k, mut part_m) = (vec![0.0; nnz], vec![0.0; nnz]);
-        for g in part_groups.clone() {
+        for g in (0..in_part.len()).filter(|&g| in_part[g]) {
             scatter(
                 &plans[g],
                 &fresh.k[g],
@@ -253,17 +277,31 @@ impl FastModal {
                 &mut part_m,
             );
         }
+        // The DOFs anything but the part touches (the part's interior is the others).
+        let mut touched_by_rest = vec![false; n];
+        for (g, group) in topology.groups.iter().enumerate() {
+            if !in_part[g] {
+                for terms in local_terms(&t_rows, group) {
+                    for &(j, _) in terms {
+                        touched_by_rest[j] = true;
+                    }
+                }
+            }
+        }
         let mut masters = vec![0; n];
         for (j, &f) in reduction.master_dofs.iter().enumerate() {
             masters[position[j]] = f;
         }
         let rigid = RigidPart::new(reference, &mesh, t_rows, &masters, part_k, part_m);
+        if rigid.is_none() {
+            in_part.fill(false);
+        }
         let touching = match &rigid {
             Some(part) => topology
                 .groups
                 .iter()
                 .enumerate()
-                .filter(|(g, _)| !part_groups.contains(g))
+                .filter(|(g, _)| !in_part[*g])
                 .filter_map(|(g, nodes)| {
                     let turned: Vec<bool> = nodes
                         .iter()
@@ -283,6 +321,8 @@ impl FastModal {
             start: random,
             position,
             rigid,
+            in_part,
+            reduction_of_part: None,
             touching,
         };
         let first = this
@@ -292,6 +332,18 @@ impl FastModal {
                 FastModalError::Topology(s) => Error::invalid(file, "design", s),
             })?;
         this.start = first.block;
+        if let Some(part) = &this.rigid {
+            let top = first.frequencies_hz.iter().copied().fold(0.0, f64::max);
+            this.reduction_of_part = CraigBampton::new(
+                &pattern.0,
+                &pattern.1,
+                &part.k,
+                &part.m,
+                &touched_by_rest,
+                craig_bampton::CUTOFF_FACTOR * top,
+            )
+            .map_err(solve_err)?;
+        }
         Ok(this)
     }
 
@@ -328,13 +380,45 @@ impl FastModal {
     }
 
     /// [`Self::evaluate_from`] with every pair converged to the relative residual `tolerance`
-    /// instead of [`FAST_TOLERANCE`] (the optimiser's search takes [`SEARCH_TOLERANCE`]).
+    /// instead of [`FAST_TOLERANCE`].
     pub fn evaluate_to(
         &self,
         design: &Design,
         file: &str,
         start: Option<&Mat<f64>>,
         tolerance: f64,
+    ) -> Result<FastModes, FastModalError> {
+        self.evaluate_with(design, file, start, tolerance, false)
+    }
+
+    /// The optimiser's evaluation inside the search: the part's Craig–Bampton reduction
+    /// ([`craig_bampton`]; frequencies within about 1e-7 of the unreduced pencil's) where the
+    /// family has one and the design's part is a rigid motion of the reference's, each pair
+    /// converged to [`SEARCH_TOLERANCE`] on it.
+    pub fn evaluate_search(
+        &self,
+        design: &Design,
+        file: &str,
+        start: Option<&Mat<f64>>,
+    ) -> Result<FastModes, FastModalError> {
+        self.evaluate_with(design, file, start, SEARCH_TOLERANCE, true)
+    }
+
+    /// Fixed-interface modes of the part's Craig–Bampton reduction and DOFs of the reduced
+    /// pencil, if the family has one.
+    pub fn part_reduction(&self) -> Option<(usize, usize)> {
+        self.reduction_of_part
+            .as_ref()
+            .map(|r| (r.modes(), r.dofs()))
+    }
+
+    fn evaluate_with(
+        &self,
+        design: &Design,
+        file: &str,
+        start: Option<&Mat<f64>>,
+        tolerance: f64,
+        reduce: bool,
     ) -> Result<FastModes, FastModalError> {
         let clock = Instant::now();
         let mesh = Mesh::generate(design, file).map_err(FastModalError::Failed)?;
@@ -359,8 +443,8 @@ impl FastModal {
             .rigid
             .as_ref()
             .and_then(|part| part.rotation(design, &mesh).map(|q| (part, q)));
-        let mut parts =
-            contributions(design, &mesh, file, turn.is_some()).map_err(FastModalError::Failed)?;
+        let skip = turn.is_some().then_some(self.in_part.as_slice());
+        let mut parts = contributions(design, &mesh, file, skip).map_err(FastModalError::Failed)?;
         if let Some((_, q)) = &turn {
             for (g, turned) in &self.touching {
                 let size = DOFS_PER_NODE * turned.len() / 2;
@@ -403,15 +487,22 @@ impl FastModal {
         if let Some((part, q)) = &turn {
             part.turn_reduced(q, start.as_mut(), false);
         }
-        let mut solution = self
-            .solver
-            .solve(&k, &m, self.modes, start.as_ref(), tolerance)
-            .map_err(|source| {
-                FastModalError::Failed(Error::Solve {
-                    file: file.to_string(),
-                    source,
-                })
-            })?;
+        let reduction = match (&turn, &self.reduction_of_part) {
+            (Some(_), Some(r)) if reduce => Some(r),
+            _ => None,
+        };
+        let mut solution = match reduction {
+            Some(r) => r.solve(&k, &m, self.modes, start.as_ref(), tolerance),
+            None => self
+                .solver
+                .solve(&k, &m, self.modes, start.as_ref(), tolerance),
+        }
+        .map_err(|source| {
+            FastModalError::Failed(Error::Solve {
+                file: file.to_string(),
+                source,
+            })
+        })?;
         if let Some((part, q)) = &turn {
             part.turn_reduced(q, solution.eigenvectors.as_mut(), true);
             part.turn_reduced(q, solution.block.as_mut(), true);
@@ -443,6 +534,7 @@ impl FastModal {
                 Some((part, _)) => part.shells(),
                 None => 0,
             },
+            component_modes: reduction.map_or(0, |r| r.modes()),
         })
     }
 }
@@ -567,17 +659,23 @@ fn scatter(plan: &Plan, ke: &[f64], me: &[f64], k: &mut [f64], m: &mut [f64]) {
 }
 
 /// Element, point-mass and spring matrices (column-major, on the group's nodes), as
-/// [`crate::assembly::assemble`] forms them; with `skip_shells`, the 4-node shells' are left
-/// empty (the rigid part's values stand for them).
+/// [`crate::assembly::assemble`] forms them; the beams and shells `skip` marks (by group) are
+/// left empty (the rigid part's values stand for them).
 fn contributions(
     design: &Design,
     mesh: &Mesh,
     file: &str,
-    skip_shells: bool,
+    skip: Option<&[bool]>,
 ) -> Result<Contributions, Error> {
+    let skipped = |g: usize| skip.is_some_and(|s| s[g]);
     let mut k = Vec::new();
     let mut m = Vec::new();
     for i in 0..mesh.beams.len() {
+        if skipped(i) {
+            k.push(Vec::new());
+            m.push(Vec::new());
+            continue;
+        }
         let (ke, me) = with_beam_element(design, mesh, i, file, |el| {
             Ok((el.stiffness()?, el.consistent_mass()?))
         })?;
@@ -585,7 +683,7 @@ fn contributions(
         m.push(me.as_slice().to_vec());
     }
     for i in 0..mesh.shells.len() {
-        if skip_shells {
+        if skipped(mesh.beams.len() + i) {
             k.push(Vec::new());
             m.push(Vec::new());
             continue;

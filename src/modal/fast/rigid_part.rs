@@ -2,12 +2,16 @@
 //! written once into the reduced pattern, and every other design is solved in the part's own
 //! frame instead of forming and rotating the part's element matrices again.
 //!
-//! Model. The part is the mesh's 4-node shells (an actuator's wing membrane, which only turns
-//! with the rocker). When a design's part nodes are a rigid motion of the reference's,
-//! `x_n − x_a = Q (x⁰_n − x⁰_a)`, with the same thickness and material on every element, each
+//! Model. The part is the mesh's 4-node shells and the beams whose two nodes are both shell
+//! nodes (an actuator's wing membrane with its spar and battens, which only turn with the
+//! rocker). When a design's part nodes are a rigid motion of the reference's,
+//! `x_n − x_a = Q (x⁰_n − x⁰_a)`, with the same thickness and material on every shell, the
+//! same section and material on every beam, and each beam's orientation vector turned by `Q`
+//! too (its part normal to the beam axis, which alone sets the section's axes), each
 //! element's matrices are `Q_b K⁰_e Q_bᵀ` (`Q_b`: `Q` on each translation and rotation
-//! triple; a flat-shell element builds its local axes from its node positions, so it is
-//! frame-indifferent: Cook et al., *Concepts and Applications of FEA*, §6.3). With `Λ` the
+//! triple; a flat-shell element builds its local axes from its node positions, a beam from its
+//! axis and orientation vector, so both are frame-indifferent: Cook et al., *Concepts and
+//! Applications of FEA*, §6.3). With `Λ` the
 //! block-diagonal matrix carrying `Q` on the part nodes' triples and the identity elsewhere,
 //! the part's assembled matrices are `Λ K⁰_part Λᵀ`.
 //!
@@ -33,7 +37,7 @@
 use faer::MatMut;
 use nalgebra::{Matrix3, Vector3};
 
-use crate::design::Design;
+use crate::design::{Design, SectionSpec};
 use crate::element::DOFS_PER_NODE;
 use crate::mesh::Mesh;
 
@@ -60,7 +64,45 @@ struct Triple {
     reduced: [Option<usize>; 3],
 }
 
-/// The shells of the reference design taken as one rigid part.
+/// A beam of the part: its mesh index, beam line, the line's section and material
+/// `[E, ν, ρ]`, and the unit part of its orientation normal to its axis in the reference.
+struct PartBeam {
+    index: usize,
+    line: usize,
+    section: SectionSpec,
+    material: [f64; 3],
+    normal: Vector3<f64>,
+}
+
+/// The mesh beams whose two nodes are both nodes of 4-node shells: the beams of the rigid
+/// part (the wing's spar and battens), by mesh index.
+pub(super) fn part_beams(mesh: &Mesh) -> Vec<usize> {
+    let mut on_shell = vec![false; mesh.node_count()];
+    for s in &mesh.shells {
+        for &node in &s.nodes {
+            on_shell[node] = true;
+        }
+    }
+    (0..mesh.beams.len())
+        .filter(|&b| mesh.beams[b].nodes.iter().all(|&n| on_shell[n]))
+        .collect()
+}
+
+/// The unit part of a beam's orientation vector normal to its axis, if any.
+fn beam_normal(mesh: &Mesh, index: usize) -> Option<Vector3<f64>> {
+    let b = &mesh.beams[index];
+    let axis = (mesh.nodes[b.nodes[1]] - mesh.nodes[b.nodes[0]]).try_normalize(0.0)?;
+    (b.orientation - axis * axis.dot(&b.orientation)).try_normalize(0.0)
+}
+
+fn beam_key(design: &Design, line: usize) -> Option<(SectionSpec, [f64; 3])> {
+    let l = design.beams.get(line)?;
+    let section = design.sections.get(&l.section)?.clone();
+    let m = design.materials.get(&l.material)?;
+    Some((section, [m.youngs_modulus, m.poisson_ratio, m.density]))
+}
+
+/// The shells of the reference design, with the beams on them, taken as one rigid part.
 pub(super) struct RigidPart {
     /// Mesh nodes of the part; the first is the anchor.
     nodes: Vec<usize>,
@@ -76,6 +118,8 @@ pub(super) struct RigidPart {
     element_patches: Vec<usize>,
     /// Each patch the part uses: thickness (m) and material `[E, ν, ρ]`.
     patches: Vec<(usize, f64, [f64; 3])>,
+    /// The part's beams ([`part_beams`]).
+    beams: Vec<PartBeam>,
     /// Per mesh node: part of the rigid part.
     in_part: Vec<bool>,
     triples: Vec<Triple>,
@@ -109,10 +153,10 @@ fn material_key(design: &Design, patch: usize) -> Option<(f64, [f64; 3])> {
 }
 
 impl RigidPart {
-    /// The 4-node shells of the reference `mesh` as a rigid part, with their reduced matrices
-    /// `k`, `m` on the pattern; `t_rows` are the rows of `T`, `master_dofs` the full DOF each
-    /// reduced DOF stands for. `None` when the mesh has no 4-node shells or their geometry
-    /// gives no frame.
+    /// The 4-node shells of the reference `mesh` and the beams on them ([`part_beams`]) as a
+    /// rigid part, with their reduced matrices `k`, `m` on the pattern; `t_rows` are the rows
+    /// of `T`, `master_dofs` the full DOF each reduced DOF stands for. `None` when the mesh
+    /// has no 4-node shells or their geometry gives no frame.
     pub(super) fn new(
         reference: &Design,
         mesh: &Mesh,
@@ -152,6 +196,20 @@ impl RigidPart {
             .into_iter()
             .map(|p| material_key(reference, p).map(|(t, mat)| (p, t, mat)))
             .collect::<Option<Vec<_>>>()?;
+        let beams = part_beams(mesh)
+            .into_iter()
+            .map(|index| {
+                let line = mesh.beams[index].line;
+                let (section, material) = beam_key(reference, line)?;
+                Some(PartBeam {
+                    index,
+                    line,
+                    section,
+                    material,
+                    normal: beam_normal(mesh, index)?,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
         let mut reduced_of = vec![None; t_rows.len()];
         for (j, &f) in master_dofs.iter().enumerate() {
             reduced_of[f] = Some(j);
@@ -190,6 +248,7 @@ impl RigidPart {
             tolerance: RIGID_MOTION_TOLERANCE * shortest,
             element_patches,
             patches,
+            beams,
             in_part,
             triples,
             block_of,
@@ -211,8 +270,9 @@ impl RigidPart {
     }
 
     /// The rotation `Q` taking the reference's part onto `design`'s (same topology), when its
-    /// elements have the reference's patches, thicknesses and materials, its nodes are a rigid
-    /// motion of the reference's, and the constraint reduction commutes with the rotation.
+    /// elements have the reference's patches, thicknesses, sections and materials, its nodes
+    /// are a rigid motion of the reference's, its beams' orientation vectors turn with them,
+    /// and the constraint reduction commutes with the rotation.
     pub(super) fn rotation(&self, design: &Design, mesh: &Mesh) -> Option<Matrix3<f64>> {
         if mesh.shells.len() != self.element_patches.len()
             || mesh
@@ -234,7 +294,14 @@ impl RigidPart {
         let q = frame(&(x(b1) - x0), &(x(b2) - x0))?.transpose() * self.frame;
         let rigid = (0..self.nodes.len())
             .all(|i| ((x(i) - x0) - q * self.offsets[i]).norm() <= self.tolerance);
-        (rigid && self.commutes(&q)).then_some(q)
+        // A unit vector turned within the same relative tolerance as the positions.
+        let beams = self.beams.iter().all(|b| {
+            mesh.beams.get(b.index).is_some_and(|r| r.line == b.line)
+                && beam_key(design, b.line).is_some_and(|(s, m)| s == b.section && m == b.material)
+                && beam_normal(mesh, b.index)
+                    .is_some_and(|n| (n - q * b.normal).norm() <= RIGID_MOTION_TOLERANCE)
+        });
+        (rigid && beams && self.commutes(&q)).then_some(q)
     }
 
     /// `Λ T = T Λ_r` on every row where they can differ, and each block of `Λ_r` orthogonal.

@@ -5,10 +5,14 @@
 //! from the nominal K, ψ crank-rocker of the requirements).
 //!
 //! Modal quantities are computed at two resolutions too: inside the search
-//! ([`Resolution::Search`]) each pair is converged to the relative residual
-//! [`crate::modal::fast::SEARCH_TOLERANCE`] (1e-3: frequencies within about 5e-7, half the
-//! block solves), and for the final front ([`Resolution::Full`]) to
-//! [`crate::modal::fast::FAST_TOLERANCE`] (1e-5: `analyze`'s frequencies within 1e-9).
+//! ([`Resolution::Search`], [`FastModal::evaluate_search`]) on the wing's Craig–Bampton
+//! reduction ([`crate::modal::fast::craig_bampton`]: 189 instead of 1,162 DOFs, frequencies
+//! within about 1e-7 of the unreduced pencil's) with each pair converged to the relative
+//! residual [`crate::modal::fast::SEARCH_TOLERANCE`] (1e-3: frequencies within about 5e-7);
+//! on the stroke bench (10 designs × 8 crank angles) within 6.4e-7 of the final front's, in
+//! 1.24 ms per angle against 2.79 ms unreduced at the same residual. The final front
+//! ([`Resolution::Full`]) is solved unreduced to [`crate::modal::fast::FAST_TOLERANCE`] (1e-5:
+//! `analyze`'s frequencies within 1e-9).
 //!
 //! Over the stroke each crank angle is started from the reference design's converged modes at
 //! that angle, solved once when the evaluator is built (a deterministic warm start: the result
@@ -44,7 +48,7 @@ use super::structural::{CycleSearchSettings, Over, Quantity, StructuralPlan, Ter
 use super::Requirements;
 use crate::error::Error;
 use crate::mechanism::synthesize_crank_rocker;
-use crate::modal::fast::{FastModal, FastModalError, FAST_TOLERANCE, SEARCH_TOLERANCE};
+use crate::modal::fast::{FastModal, FastModalError, FAST_TOLERANCE};
 use crate::modal::mac::mac_matrix;
 use crate::modal::resonance::nearest_harmonic;
 use crate::modal::wing_frame::WingFrame;
@@ -68,8 +72,8 @@ pub struct TrackedModes {
 /// The resolution of a modal or cycle evaluation (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Resolution {
-    /// The coarse settings of `structural.cycle` and modes converged to
-    /// [`crate::modal::fast::SEARCH_TOLERANCE`], inside the search.
+    /// The coarse settings of `structural.cycle` and modes on the wing's Craig–Bampton
+    /// reduction converged to [`crate::modal::fast::SEARCH_TOLERANCE`], inside the search.
     Search,
     /// The `cycle` command's defaults on the design as written and modes converged to
     /// [`crate::modal::fast::FAST_TOLERANCE`], for the final front.
@@ -362,10 +366,6 @@ impl StructuralEvaluator {
         x: [f64; 4],
         resolution: Resolution,
     ) -> Result<TrackedModes, String> {
-        let tolerance = match resolution {
-            Resolution::Search => SEARCH_TOLERANCE,
-            Resolution::Full => FAST_TOLERANCE,
-        };
         let angles = self.crank_angles_deg();
         let mut frames: Vec<Vec<Vec<f64>>> = Vec::with_capacity(angles.len());
         let mut freqs: Vec<Vec<f64>> = Vec::with_capacity(angles.len());
@@ -379,18 +379,21 @@ impl StructuralEvaluator {
                 .map_err(|e| e.to_string())?
                 .ok_or("not an actuator")?;
             let frame = WingFrame::of_actuator(&design, &expanded);
-            let modes = self
-                .fast
-                .evaluate_to(
-                    &expanded.design,
-                    &self.file,
-                    self.angle_starts.get(k),
-                    tolerance,
-                )
-                .map_err(|e| match e {
-                    FastModalError::Topology(s) => format!("topology differs: {s}"),
-                    FastModalError::Failed(e) => e.to_string(),
-                })?;
+            let start = self.angle_starts.get(k);
+            let modes = match resolution {
+                Resolution::Search => {
+                    self.fast
+                        .evaluate_search(&expanded.design, &self.file, start)
+                }
+                Resolution::Full => {
+                    self.fast
+                        .evaluate_to(&expanded.design, &self.file, start, FAST_TOLERANCE)
+                }
+            }
+            .map_err(|e| match e {
+                FastModalError::Topology(s) => format!("topology differs: {s}"),
+                FastModalError::Failed(e) => e.to_string(),
+            })?;
             let shapes: Vec<Vec<f64>> = (0..modes.frequencies_hz.len())
                 .map(|i| frame.local_shape(&modes.full_shape(self.fast.reduction(), i)))
                 .collect();

@@ -1,6 +1,7 @@
 //! The final front's full-resolution check of the modal and cycle quantities: every front
-//! design's modes are solved again to [`crate::modal::fast::FAST_TOLERANCE`] (the search's
-//! are converged to [`crate::modal::fast::SEARCH_TOLERANCE`]) and its flapping cycle is
+//! design's modes are solved again, unreduced, to [`crate::modal::fast::FAST_TOLERANCE`] (the
+//! search's come from the wing's Craig–Bampton reduction, converged to
+//! [`crate::modal::fast::SEARCH_TOLERANCE`]) and its flapping cycle is
 //! re-analysed with the `cycle` command's own settings on the design as written to disk
 //! ([`Resolution::Full`]); its structural values, objectives and constraints
 //! are replaced by those, designs that then break a structural bound are dropped, the rest is
@@ -60,7 +61,8 @@ pub struct FrontVerification {
 /// The relative residuals of the modal evaluations.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ModalTolerance {
-    /// Inside the search: [`crate::modal::fast::SEARCH_TOLERANCE`].
+    /// Inside the search: [`crate::modal::fast::SEARCH_TOLERANCE`] (on the wing's
+    /// Craig–Bampton reduction).
     pub search: f64,
     /// On the final front: [`crate::modal::fast::FAST_TOLERANCE`].
     pub full: f64,
