@@ -127,6 +127,9 @@ fn main() {
         }
     });
     let cpu_fast = (thread_cpu_seconds() - cpu_start) / rounds.max(1) as f64;
+    let clock = Instant::now();
+    let reduction = fast.part_reduction();
+    let t_reduction = clock.elapsed().as_secs_f64();
     let (t_search, mean_search) = rounds_of(rounds, || {
         for _ in 0..reps {
             for d in &expanded {
@@ -154,14 +157,18 @@ fn main() {
     );
     println!(
         "| the search's evaluation: the wing's Craig–Bampton reduction ({} fixed-interface modes, {} DOFs), residual {SEARCH_TOLERANCE:.0e} (the optimiser's loop) | {:.2} | {:.2} |",
-        fast.part_reduction().map_or(0, |r| r.0),
-        fast.part_reduction().map_or(fast.dofs(), |r| r.1),
+        reduction.map_or(0, |r| r.0),
+        reduction.map_or(fast.dofs(), |r| r.1),
         mean_search * per_fast,
         t_search * per_fast
     );
     println!(
         "| one-off set-up of the fast evaluation | {:.2} (best of 3) | |",
         1e3 * t_setup
+    );
+    println!(
+        "| one-off set-up of the search's wing reduction (at its first use) | {:.2} | |",
+        1e3 * t_reduction
     );
     println!(
         "fast evaluation CPU time (thread, mean of rounds): {:.2} ms",

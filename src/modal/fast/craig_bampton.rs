@@ -442,3 +442,121 @@ impl CraigBampton {
         x
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lower-triangle pattern and values of a fixed–free chain of `n` unit springs and unit
+    /// masses, DOF `i` counted from the fixed end.
+    fn chain(n: usize) -> (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>) {
+        let (mut col_ptr, mut row_idx, mut k, mut m) =
+            (vec![0], Vec::new(), Vec::new(), Vec::new());
+        for i in 0..n {
+            row_idx.push(i);
+            k.push(if i + 1 < n { 2.0 } else { 1.0 });
+            m.push(1.0);
+            if i + 1 < n {
+                row_idx.push(i + 1);
+                k.push(-1.0);
+                m.push(0.0);
+            }
+            col_ptr.push(row_idx.len());
+        }
+        (col_ptr, row_idx, k, m)
+    }
+
+    /// `λ_j = 4 sin²((2j − 1)π / (2(2n + 1)))`: the fixed–free chain of unit springs and
+    /// masses (the discrete string's closed form; Gantmacher & Krein, *Oscillation Matrices*,
+    /// ch. II).
+    fn closed_form(n: usize, j: usize) -> f64 {
+        let x = (2 * j - 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64);
+        4.0 * x.sin().powi(2)
+    }
+
+    /// A chain of 60 whose DOFs 40…59 are the "part" (only the part touches them) hung at DOF
+    /// 39. With every fixed-interface mode kept the reduction is only a change of basis: the
+    /// lowest eigenvalues are the closed form's to round-off, and the expanded vectors are
+    /// mass-normalised eigenvectors of the whole chain. With two modes kept it is a
+    /// Rayleigh–Ritz reduction: no eigenvalue falls below the closed form's.
+    #[test]
+    fn all_modes_kept_is_exact_and_fewer_bound_from_above() {
+        let (n, hung) = (60, 40);
+        let (col_ptr, row_idx, k, m) = chain(n);
+        let touched: Vec<bool> = (0..n).map(|i| i < hung).collect();
+        let modes = 3;
+        let start = Mat::<f64>::from_fn(n, modes + 2, |i, j| ((i * (j + 2)) % 11) as f64 - 5.0);
+        let full = |j: usize| closed_form(n, j);
+        let exact = CraigBampton::new(&col_ptr, &row_idx, &k, &m, &touched, f64::INFINITY)
+            .unwrap()
+            .expect("a reduction");
+        assert_eq!((exact.modes(), exact.dofs()), (n - hung, n));
+        let s = exact.solve(&k, &m, modes, start.as_ref(), 1e-8).unwrap();
+        for j in 0..modes {
+            let rel = (s.eigenvalues[j] - full(j + 1)).abs() / full(j + 1);
+            assert!(
+                rel < 1e-9,
+                "mode {}: {} vs {}",
+                j + 1,
+                s.eigenvalues[j],
+                full(j + 1)
+            );
+            // (K − λM) φ ≈ 0 (relative residual 1e-8, ‖K‖ ≈ 4) and φᵀMφ = 1 on the whole chain.
+            let phi = |i: usize| s.eigenvectors[(i, j)];
+            let mut mass = 0.0;
+            for i in 0..n {
+                let left = if i > 0 { phi(i - 1) } else { 0.0 };
+                let right = if i + 1 < n { phi(i + 1) } else { 0.0 };
+                let kphi = if i + 1 < n { 2.0 * phi(i) } else { phi(i) } - left - right;
+                assert!((kphi - s.eigenvalues[j] * phi(i)).abs() < 1e-7, "row {i}");
+                mass += phi(i) * phi(i);
+            }
+            assert!((mass - 1.0).abs() < 1e-12, "mass {mass}");
+        }
+        // The fixed-interface modes of the 20 hanging DOFs are those of a 20-chain, the second
+        // at 4 sin²(3π/82) = 0.0527 rad²/s² (0.0365 Hz), the third at 0.1452 (0.0607 Hz): a
+        // cutoff of 0.05 Hz keeps two.
+        let coarse = CraigBampton::new(&col_ptr, &row_idx, &k, &m, &touched, 0.05)
+            .unwrap()
+            .expect("a reduction");
+        assert_eq!(coarse.modes(), 2);
+        let s = coarse.solve(&k, &m, modes, start.as_ref(), 1e-8).unwrap();
+        let above = (s.eigenvalues[modes - 1] - full(modes)) / full(modes);
+        eprintln!("two fixed-interface modes: mode {modes} {above:.2e} above the closed form");
+        assert!(
+            above > 1e-6,
+            "a truncated reduction is not exact: {above:e}"
+        );
+        for j in 0..modes {
+            assert!(
+                s.eigenvalues[j] >= full(j + 1) * (1.0 - 1e-9),
+                "mode {}: {} below {}",
+                j + 1,
+                s.eigenvalues[j],
+                full(j + 1)
+            );
+        }
+    }
+
+    /// Nothing to reduce: no interior, or an interior that nothing holds (a singular `K_II`).
+    #[test]
+    fn no_reduction_without_a_held_interior() {
+        let (col_ptr, row_idx, k, m) = chain(6);
+        let all = vec![true; 6];
+        let none = CraigBampton::new(&col_ptr, &row_idx, &k, &m, &all, 1.0).unwrap();
+        assert!(none.is_none());
+        // The interior DOFs 3…5 cut loose: their couplings to DOF 2 and their springs removed,
+        // so K_II is singular.
+        let mut loose = k.clone();
+        for j in 2..6 {
+            for s in col_ptr[j]..col_ptr[j + 1] {
+                if row_idx[s] >= 3 {
+                    loose[s] = 0.0;
+                }
+            }
+        }
+        let touched: Vec<bool> = (0..6).map(|i| i < 3).collect();
+        let none = CraigBampton::new(&col_ptr, &row_idx, &loose, &m, &touched, 1.0).unwrap();
+        assert!(none.is_none());
+    }
+}

@@ -49,6 +49,7 @@
 //! none); a mode with `λ ≤ 0` gets frequency 0.
 
 use std::f64::consts::PI;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use faer::Mat;
@@ -174,6 +175,14 @@ struct Contributions {
     m: Vec<Vec<f64>>,
 }
 
+/// The family's data the part's Craig–Bampton reduction is built from.
+struct ReductionInputs {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    touched_by_rest: Vec<bool>,
+    cutoff_hz: f64,
+}
+
 /// The reusable structure of a family of designs.
 pub struct FastModal {
     modes: usize,
@@ -189,8 +198,13 @@ pub struct FastModal {
     rigid: Option<RigidPart>,
     /// Per group: one of the rigid part's elements (none without a part).
     in_part: Vec<bool>,
-    /// The part's Craig–Bampton reduction for the search ([`Self::evaluate_search`]).
-    reduction_of_part: Option<CraigBampton>,
+    /// The part's Craig–Bampton reduction for the search ([`Self::evaluate_search`]), built on
+    /// its first use (a dense set-up of about half a second, which a caller that never
+    /// searches should not pay).
+    reduction_of_part: OnceLock<Option<CraigBampton>>,
+    /// What the reduction is built from: the family's lower pattern, the DOFs anything but the
+    /// part touches, and the fixed-interface modes' cutoff (Hz).
+    reduction_inputs: Option<ReductionInputs>,
     /// Groups other than the rigid part's elements with a node on the part: index and, per
     /// triple of the group's DOFs, whether it is a part node's.
     touching: Vec<(usize, Vec<bool>)>,
@@ -322,7 +336,8 @@ impl FastModal {
             position,
             rigid,
             in_part,
-            reduction_of_part: None,
+            reduction_of_part: OnceLock::new(),
+            reduction_inputs: None,
             touching,
         };
         let first = this
@@ -332,19 +347,37 @@ impl FastModal {
                 FastModalError::Topology(s) => Error::invalid(file, "design", s),
             })?;
         this.start = first.block;
-        if let Some(part) = &this.rigid {
+        if this.rigid.is_some() {
             let top = first.frequencies_hz.iter().copied().fold(0.0, f64::max);
-            this.reduction_of_part = CraigBampton::new(
-                &pattern.0,
-                &pattern.1,
-                &part.k,
-                &part.m,
-                &touched_by_rest,
-                craig_bampton::CUTOFF_FACTOR * top,
-            )
-            .map_err(solve_err)?;
+            this.reduction_inputs = Some(ReductionInputs {
+                col_ptr: pattern.0,
+                row_idx: pattern.1,
+                touched_by_rest,
+                cutoff_hz: craig_bampton::CUTOFF_FACTOR * top,
+            });
         }
         Ok(this)
+    }
+
+    /// The part's Craig–Bampton reduction, built on the first call. `None` without a rigid
+    /// part, where [`craig_bampton`] does not apply, or if its dense set-up fails (the search
+    /// then solves unreduced, which is only more accurate).
+    fn part_reduction_built(&self) -> Option<&CraigBampton> {
+        self.reduction_of_part
+            .get_or_init(|| {
+                let (part, inputs) = (self.rigid.as_ref()?, self.reduction_inputs.as_ref()?);
+                CraigBampton::new(
+                    &inputs.col_ptr,
+                    &inputs.row_idx,
+                    &part.k,
+                    &part.m,
+                    &inputs.touched_by_rest,
+                    inputs.cutoff_hz,
+                )
+                .ok()
+                .flatten()
+            })
+            .as_ref()
     }
 
     /// Reduced DOFs of the family.
@@ -405,11 +438,10 @@ impl FastModal {
     }
 
     /// Fixed-interface modes of the part's Craig–Bampton reduction and DOFs of the reduced
-    /// pencil, if the family has one.
+    /// pencil, if the family has one (built by the first call of this or of
+    /// [`Self::evaluate_search`]).
     pub fn part_reduction(&self) -> Option<(usize, usize)> {
-        self.reduction_of_part
-            .as_ref()
-            .map(|r| (r.modes(), r.dofs()))
+        self.part_reduction_built().map(|r| (r.modes(), r.dofs()))
     }
 
     fn evaluate_with(
@@ -487,8 +519,8 @@ impl FastModal {
         if let Some((part, q)) = &turn {
             part.turn_reduced(q, start.as_mut(), false);
         }
-        let reduction = match (&turn, &self.reduction_of_part) {
-            (Some(_), Some(r)) if reduce => Some(r),
+        let reduction = match &turn {
+            Some(_) if reduce => self.part_reduction_built(),
             _ => None,
         };
         let mut solution = match reduction {
