@@ -46,6 +46,7 @@
 //!   assembled half-way between two angles).
 //! - **Time integration and the periodic steady state**: [`super::integration`].
 
+use faer::sparse::linalg::cholesky::SymbolicCholesky;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use sprs::CsMat;
@@ -317,24 +318,102 @@ fn solve_err(file: &str) -> impl Fn(solve::SolveError) -> Error + '_ {
     }
 }
 
-/// Sparse Cholesky of a reduced stiffness, solving for several right-hand sides.
+/// The symbolic Cholesky analysis (AMD ordering, supernodal) shared by the reduced
+/// stiffnesses of the crank-angle models: they have one pattern (the same mesh, joints and
+/// constraint columns at every angle), so it is analysed once; a model whose pattern differs
+/// (an entry that vanishes exactly at one angle and is dropped by the assembly) is analysed on
+/// its own.
+struct StaticAnalysis {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    symbolic: SymbolicCholesky<usize>,
+}
+
+impl StaticAnalysis {
+    fn of(k: &CsMat<f64>, file: &str) -> Result<Self, Error> {
+        use faer::sparse::linalg::cholesky::{
+            factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering,
+        };
+        use faer::sparse::linalg::SupernodalThreshold;
+        let kf = solve::as_faer(k).map_err(solve_err(file))?;
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        };
+        let symbolic = factorize_symbolic_cholesky(
+            kf.symbolic(),
+            faer::Side::Lower,
+            SymmetricOrdering::Amd,
+            params,
+        )
+        .map_err(|e| {
+            solve_err(file)(solve::SolveError::NotConverged(format!(
+                "symbolic factorization failed: {e:?}"
+            )))
+        })?;
+        Ok(Self {
+            col_ptr: k.indptr().into_raw_storage().to_vec(),
+            row_idx: k.indices().to_vec(),
+            symbolic,
+        })
+    }
+
+    fn matches(&self, k: &CsMat<f64>) -> bool {
+        k.indptr().into_raw_storage() == self.col_ptr.as_slice() && k.indices() == self.row_idx
+    }
+}
+
+/// Sparse Cholesky of a reduced stiffness, solving for several right-hand sides; the symbolic
+/// analysis is `shared`'s when the pattern is its own.
 fn static_solves(
     k: &CsMat<f64>,
     rhs: &[DVector<f64>],
+    shared: &StaticAnalysis,
     file: &str,
 ) -> Result<Vec<DVector<f64>>, Error> {
-    use faer::linalg::solvers::Solve;
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::cholesky::llt::factor::LltRegularization;
+    use faer::sparse::linalg::cholesky::LltRef;
+    let own;
+    let analysis = if shared.matches(k) {
+        shared
+    } else {
+        own = StaticAnalysis::of(k, file)?;
+        &own
+    };
+    let symbolic = &analysis.symbolic;
     let kf = solve::as_faer(k).map_err(solve_err(file))?;
-    let llt = kf.sp_cholesky(faer::Side::Lower).map_err(|_| {
-        Error::invalid(
-            file,
-            "actuator",
-            "the structure at a crank angle of the cycle is not held (its stiffness is singular): every link must be held by the drive and the joints",
+    let mut values = vec![0.0; symbolic.len_val()];
+    let mut mem = MemBuffer::new(
+        symbolic.factorize_numeric_llt_scratch::<f64>(faer::Par::Seq, Default::default()),
+    );
+    symbolic
+        .factorize_numeric_llt(
+            &mut values,
+            kf,
+            faer::Side::Lower,
+            LltRegularization::default(),
+            faer::Par::Seq,
+            MemStack::new(&mut mem),
+            Default::default(),
         )
-    })?;
+        .map_err(|_| {
+            Error::invalid(
+                file,
+                "actuator",
+                "the structure at a crank angle of the cycle is not held (its stiffness is singular): every link must be held by the drive and the joints",
+            )
+        })?;
     let n = k.rows();
     let mut b = faer::Mat::<f64>::from_fn(n, rhs.len(), |i, j| rhs[j][i]);
-    llt.solve_in_place(b.as_mut());
+    let mut solve_mem =
+        MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(rhs.len(), faer::Par::Seq));
+    LltRef::new(symbolic, &values).solve_in_place_with_conj(
+        faer::Conj::No,
+        b.as_mut(),
+        faer::Par::Seq,
+        MemStack::new(&mut solve_mem),
+    );
     Ok((0..rhs.len())
         .map(|j| DVector::from_iterator(n, (0..n).map(|i| b[(i, j)])))
         .collect())
@@ -372,6 +451,7 @@ impl FlexibleModel {
             statics: [DVector<f64>; 2],
             k_sigma: Option<crate::assembly::geometric::GeometricStiffness>,
         }
+        let analysis = StaticAnalysis::of(&models[0].system.k, file)?;
         let per: Vec<PerAngle> = models
             .par_iter()
             .zip(&motions)
@@ -391,6 +471,7 @@ impl FlexibleModel {
                 let sol = static_solves(
                     &model.system.k,
                     &[f_in.clone(), f_other.clone(), total],
+                    &analysis,
                     file,
                 )?;
                 let u_full = model.system.reduction.expand(sol[2].as_slice());
