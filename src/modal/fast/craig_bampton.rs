@@ -22,7 +22,7 @@
 //! each frequency is an upper bound of the unreduced one, and the error falls quickly with the
 //! fixed-interface modes kept. Measured on the shipped actuator (1,162 DOFs: 1,044 interior,
 //! 118 rest of which one DOF carries the wing; its modes 1–3 at 41.3, 86.9, 92.8 Hz) against
-//! the unreduced pencil, relative frequency error of modes 1, 2, 3:
+//! the unreduced pencil (both solved densely), relative frequency error of modes 1, 2, 3:
 //!
 //! | cutoff / highest wanted frequency | modes kept | mode 1 | mode 2 | mode 3 |
 //! |---|---|---|---|---|
@@ -57,7 +57,8 @@ use crate::solve::SolveError;
 pub const CUTOFF_FACTOR: f64 = 20.0;
 
 /// Largest interior the dense reduction is built for: its set-up is an `n_I³` Cholesky and
-/// eigen decomposition (about 0.3 s at 1,000 DOFs on one core, 8 n_I² bytes per matrix).
+/// eigen decomposition (0.47–0.49 s at the shipped actuator's 1,044 interior DOFs on one core,
+/// so about 12 s at this bound; four dense `n_I × n_I` matrices, 290 MB at this bound).
 pub const MAX_INTERIOR_DOFS: usize = 3000;
 
 /// The reduced pencil's structure and the constant blocks of the part.

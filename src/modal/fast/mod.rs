@@ -360,8 +360,10 @@ impl FastModal {
     }
 
     /// The part's Craig–Bampton reduction, built on the first call. `None` without a rigid
-    /// part, where [`craig_bampton`] does not apply, or if its dense set-up fails (the search
-    /// then solves unreduced, which is only more accurate).
+    /// part, where [`craig_bampton`] does not apply, if its dense set-up fails, or if the
+    /// reduced pencil is too small for the solver's Krylov basis (fewer DOFs than
+    /// [`crate::solve::fixed_pattern::KRYLOV_BLOCKS`] blocks); the search then solves
+    /// unreduced, which is only more accurate.
     fn part_reduction_built(&self) -> Option<&CraigBampton> {
         self.reduction_of_part
             .get_or_init(|| {
@@ -376,6 +378,10 @@ impl FastModal {
                 )
                 .ok()
                 .flatten()
+                .filter(|r| {
+                    r.dofs()
+                        >= crate::solve::fixed_pattern::KRYLOV_BLOCKS * (self.modes + EXTRA_VECTORS)
+                })
             })
             .as_ref()
     }
