@@ -404,8 +404,6 @@ pub fn actuator_warnings(design: &Design, result: &ModalResult) -> Vec<String> {
     w
 }
 
-/// A warning for every computed mode the Rayleigh fit makes overdamped (ζ ≥ 1), naming the
-/// mode and the anchors (or coefficients) the fit came from.
 /// An elastic mode with ω² at most this many times the largest |ω²| of the rigid modes is
 /// reported as unresolved: a factor 10 clears the scatter of round-off between the near-zero
 /// pairs of one solve.
@@ -434,6 +432,8 @@ pub fn unresolved_warnings(modes: &[Mode]) -> Vec<String> {
         .collect()
 }
 
+/// A warning for every computed mode the Rayleigh fit makes overdamped (ζ ≥ 1), naming the
+/// mode and the anchors (or coefficients) the fit came from.
 pub fn overdamped_warnings(design: &Design, modes: &[Mode]) -> Vec<String> {
     let Some(damping) = &design.damping else {
         return Vec::new();
